@@ -1,0 +1,31 @@
+"""One look for every figure, and a byte-stable save as PNG and PDF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+#: Names of the six Cartesian DOFs, in the order of every (T, 6) array.
+DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def setup() -> None:
+    """Seaborn's paper style, TrueType fonts embedded in PDFs, fixed hash salt for byte-stable SVG/PDF."""
+    sns.set_theme(context="paper", style="whitegrid")
+    plt.rcParams.update({"pdf.fonttype": 42, "ps.fonttype": 42, "svg.hashsalt": "pastil", "figure.dpi": 100})
+
+
+def save(fig: "plt.Figure", out_dir: Path, name: str) -> list[Path]:
+    """Save ``fig`` as ``<out_dir>/<name>.png`` and ``.pdf`` without timestamps; close it; return both paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
+    fig.savefig(paths[0], dpi=150, metadata={"Software": None})
+    fig.savefig(paths[1], metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
+    plt.close(fig)
+    return paths

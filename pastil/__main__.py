@@ -1,0 +1,5 @@
+import sys
+
+from pastil.cli import main
+
+sys.exit(main())

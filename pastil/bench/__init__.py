@@ -1,0 +1,39 @@
+"""``pastil bench``: speed measured as ratios within one run, never as a timed test.
+
+Each entry of :data:`BENCHMARKS` names a module whose ``measure(repeats) -> dict[str, float]`` returns named
+figures (``*_us``, ``*_ms``, ``*_s``, ratios, sizes). Medians over interleaved repeats are each module's job.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+#: Benchmark group -> module providing ``measure(repeats: int) -> dict[str, float]``.
+BENCHMARKS: dict[str, str] = {
+    "controller": "pastil.bench.controller",
+    "policy": "pastil.bench.policy",
+}
+
+
+def measure(groups: list[str] | None = None, repeats: int = 5) -> dict[str, float]:
+    """Run the named benchmark groups (all by default) and merge their figures into one dict."""
+    names = list(BENCHMARKS) if not groups else groups
+    unknown = [g for g in names if g not in BENCHMARKS]
+    if unknown:
+        raise ValueError(f"unknown benchmark group(s) {unknown}; expected some of: {', '.join(BENCHMARKS)}")
+    figures: dict[str, float] = {}
+    for name in names:
+        figures.update(importlib.import_module(BENCHMARKS[name]).measure(repeats))
+    return figures
+
+
+def format_table(figures: dict[str, float]) -> str:
+    """The figures as an aligned two-column table."""
+    width = max(map(len, figures), default=0)
+    return "\n".join(f"{k:<{width}}  {v:12.4g}" for k, v in figures.items())
+
+
+def format_json(figures: dict[str, float]) -> str:
+    """The figures as one JSON object."""
+    return json.dumps(figures, sort_keys=False)

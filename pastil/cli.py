@@ -1,0 +1,87 @@
+"""The ``pastil`` command: parse, call one function, print. Errors become one line and a non-zero exit."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from pastil.errors import PastilError
+
+DEFAULT_OUT = Path("data")
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    from pastil.studies import STUDIES, run_study
+
+    names = list(STUDIES) if args.name == "all" else [args.name]
+    for name in names:
+        for path in run_study(name, args.out, seed=args.seed, gui=args.gui, force=args.force):
+            print(path)
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from pastil import bench
+
+    groups = args.only.split(",") if args.only else None
+    figures = bench.measure(groups, repeats=args.repeats)
+    print(bench.format_json(figures) if args.json else bench.format_table(figures))
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from pastil.reproduce import reproduce
+
+    reproduce(args.out, force=args.force, full=args.full)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from pastil.studies import STUDIES
+
+    parser = argparse.ArgumentParser(prog="pastil", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    study = sub.add_parser(
+        "study",
+        help="run an appendix study (writes HDF5 and figures)",
+        description="Studies: " + "; ".join(f"{k}: {v[1]}" for k, v in STUDIES.items()),
+    )
+    study.add_argument("name", help=f"one of: {', '.join(STUDIES)}, or 'all'")
+    study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies", help="output folder")
+    study.add_argument("--seed", type=int, default=0, help="seed of the study's random generator")
+    study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
+    study.add_argument("--force", action="store_true", help="overwrite existing files")
+    study.set_defaults(func=_cmd_study)
+
+    bench = sub.add_parser("bench", help="measure speed as ratios within one run")
+    bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    bench.add_argument("--only", help="comma-separated benchmark groups")
+    bench.add_argument("--repeats", type=int, default=5, help="interleaved repeats per figure (median)")
+    bench.set_defaults(func=_cmd_bench)
+
+    reproduce = sub.add_parser("reproduce", help="the main job: run the reproduction and draw its figures")
+    reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
+    reproduce.add_argument("--full", action="store_true", help="the thesis's full grid instead of the quick one")
+    reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
+    reproduce.set_defaults(func=_cmd_reproduce)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (PastilError, ValueError, OSError) as exc:
+        print(f"pastil: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("pastil: interrupted; completed files are kept, partial ones removed", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,30 @@
+"""Exceptions that the command line turns into one-line messages and a non-zero exit."""
+
+
+class PastilError(Exception):
+    """Base class of every error pastil reports to its user without a traceback."""
+
+
+class UnstableSimulationError(PastilError):
+    """The simulation diverged (NaN/inf state, joint speed beyond limits, sustained torque saturation).
+
+    Parameters
+    ----------
+    reason : str
+        What happened.
+    time_s : float
+        Simulated time at which it was detected.
+    """
+
+    def __init__(self, reason: str, time_s: float):
+        self.reason = reason
+        self.time_s = float(time_s)
+        super().__init__(f"unstable simulation at t = {self.time_s:.3f} s: {reason}")
+
+
+class DataFileError(PastilError):
+    """An HDF5 file is partial, foreign, corrupt or of an unsupported schema version."""
+
+
+class OutputExistsError(PastilError):
+    """The output file exists and ``force`` was not given."""

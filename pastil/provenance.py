@@ -1,0 +1,106 @@
+"""Provenance stamped on every HDF5 file pastil writes, and the atomic write that guarantees ``complete``."""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import subprocess
+from pathlib import Path
+from typing import Any, Iterator
+
+import h5py
+import numpy as np
+
+from pastil import __version__
+from pastil.errors import DataFileError, OutputExistsError
+
+#: Identifies a file as written by pastil; readers refuse files without it.
+FORMAT_NAME = "pastil"
+
+
+def git_commit() -> str:
+    """The commit of the source tree pastil runs from, or ``"unknown"`` outside a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5, check=True
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return out.stdout.strip() or "unknown"
+
+
+def versions() -> dict[str, str]:
+    """Versions of pastil and the libraries whose behaviour the data depends on."""
+    import pybullet
+
+    return {
+        "pastil_version": __version__,
+        "pybullet_version": str(pybullet.getAPIVersion()),
+        "numpy_version": np.__version__,
+        "h5py_version": h5py.__version__,
+    }
+
+
+def stamp(f: h5py.File, *, kind: str, schema_version: int, config: dict[str, Any]) -> None:
+    """Write the provenance attributes of a pastil file (``complete`` is written by :func:`atomic_h5`)."""
+    f.attrs["format"] = FORMAT_NAME
+    f.attrs["kind"] = kind
+    f.attrs["schema_version"] = int(schema_version)
+    f.attrs["config"] = json.dumps(config, sort_keys=True)
+    for key, value in versions().items():
+        f.attrs[key] = value
+    f.attrs["git_commit"] = git_commit()
+    f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+@contextlib.contextmanager
+def atomic_h5(path: str | os.PathLike, *, force: bool = False) -> Iterator[h5py.File]:
+    """Open an HDF5 file for writing under a temporary name; mark it complete and rename it on success.
+
+    A crash or an exception inside the block removes the temporary file, so no file at ``path`` ever looks
+    complete without being so. An existing ``path`` is refused unless ``force``.
+    """
+    path = Path(path)
+    if path.exists() and not force:
+        raise OutputExistsError(f"{path} exists; pass --force to overwrite it")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["complete"] = False
+            yield f
+            f.attrs["complete"] = True
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def open_checked(path: str | os.PathLike, *, kind: str, max_schema_version: int) -> h5py.File:
+    """Open a pastil file for reading, refusing foreign, partial, corrupt or too-new files with one message."""
+    path = Path(path)
+    if not path.is_file():
+        raise DataFileError(f"{path}: no such file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise DataFileError(f"{path}: not a readable HDF5 file ({exc.__class__.__name__})") from None
+    try:
+        if f.attrs.get("format") != FORMAT_NAME:
+            raise DataFileError(f"{path}: not a pastil file (no format='{FORMAT_NAME}' attribute)")
+        if f.attrs.get("kind") != kind:
+            raise DataFileError(f"{path}: a pastil '{f.attrs.get('kind')}' file, expected a '{kind}' file")
+        version = int(f.attrs.get("schema_version", -1))
+        if version > max_schema_version or version < 1:
+            raise DataFileError(
+                f"{path}: schema version {version}, this pastil reads versions 1..{max_schema_version}"
+            )
+        if not bool(f.attrs.get("complete", False)):
+            raise DataFileError(f"{path}: partial file (the run that wrote it did not finish)")
+    except BaseException:
+        f.close()
+        raise
+    return f

@@ -1,0 +1,32 @@
+"""The thesis's appendix studies, each a module with ``run(out_dir, *, seed, gui, force) -> list[Path]``.
+
+Each study simulates (or computes), writes one HDF5 file ``<out_dir>/<name>.h5`` and then draws its figures from
+that file alone through the matching ``analysis`` module. Modules are imported only when their study runs, so the
+command line starts fast and a study's dependencies stay its own.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+#: Study name on the command line -> (module, what it reproduces).
+STUDIES: dict[str, tuple[str, str]] = {
+    "repeatability": ("pastil.studies.repeatability", "Appendix B.1.1, Fig. B.1: 20 executions of one trajectory"),
+    "impulse": ("pastil.studies.impulse", "Appendix B.1.2, Fig. B.2: a 500 N, 0.05 s impulse along X"),
+    "oracle": ("pastil.studies.oracle", "Appendix B.2, Fig. B.3: a PD oracle toward [0.6, 0, 0.45]"),
+    "interaction-forces": (
+        "pastil.studies.interaction_forces",
+        "Appendix C, Figs. C.3-C.4: deviation under a held force vs stiffness",
+    ),
+    "dmp-increments": ("pastil.studies.dmp_increments", "Appendix A, Figs. A.1-A.5: DMP weight increments"),
+    "rules": ("pastil.studies.rules", "Figs. 3.3-3.7 and D.1-D.3: segmentation and rule dependency plots"),
+}
+
+
+def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
+    """Run the study called ``name``; return the files it wrote (HDF5 first, then figures)."""
+    if name not in STUDIES:
+        raise ValueError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
+    module = importlib.import_module(STUDIES[name][0])
+    return module.run(Path(out_dir), seed=seed, gui=gui, force=force)
