@@ -1,0 +1,365 @@
+"""The run file: how a :class:`~pastil.records.RunRecord` lies in HDF5, and the reader API over it.
+
+This is the only module that knows the layout; ``docs/dataset.md`` describes it for readers with plain h5py.
+Arrays are stored bit-for-bit (gzip + shuffle + Fletcher-32, lossless), so a read gives back exactly what the
+run produced.
+
+Examples
+--------
+>>> path = write_run("data/push_ha-pastil_default_s3.h5", record)   # doctest: +SKIP
+>>> run = read_run(path)                                              # doctest: +SKIP
+>>> costs_table([path]).query("component == 'total'")                 # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from pastil.errors import DataFileError
+from pastil.provenance import atomic_h5, open_checked, stamp
+from pastil.records import FinalRecord, RoundRecord, RunRecord
+
+__all__ = ["SCHEMA_VERSION", "KIND", "write_run", "read_run", "open_run", "costs_table", "rounds_table", "summary"]
+
+#: Version of the layout below; readers accept 1..SCHEMA_VERSION (see docs/dataset.md for the policy).
+SCHEMA_VERSION = 1
+#: The ``kind`` attribute of a run file.
+KIND = "run"
+
+POSE_UNITS = "m, m, m, rad, rad, rad"
+# dataset name in a round group -> (RoundRecord field, units)
+_ROUND_ARRAYS = {
+    "xi_ref": ("xi_ref", POSE_UNITS),
+    "xi_nc": ("xi_nc", POSE_UNITS),
+    "xi_corr": ("xi_corr", POSE_UNITS),
+    "stiffness": ("stiffness", "N/m"),
+    "dK": ("dK", "N/m"),
+    "dP": ("dP", POSE_UNITS),
+    "segment": ("segment", "code"),
+    "prev_segment": ("prev_segment", "code"),
+    "dw_k": ("dw_k", "N/m"),
+    "dw_p": ("dw_p", "m or rad"),
+    "w_k": ("w_k", "N/m"),
+    "w_p": ("w_p", "m or rad"),
+    "oracle_force": ("oracle_force_n", "N"),
+}
+_FINAL_ARRAYS = {"xi": ("xi", POSE_UNITS), "stiffness": ("stiffness", "N/m")}
+# Whole-array chunks up to this size: the arrays of a run are read whole, and one chunk compresses best.
+_WHOLE_CHUNK_BYTES = 1 << 20
+
+
+# ---------------------------------------------------------------------------------------------------- writing
+
+def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False) -> Path:
+    """Write one run to an HDF5 file, atomically (temporary name, ``complete`` flag, rename).
+
+    Parameters
+    ----------
+    path : path
+        Destination ``.h5`` file; its folder is created.
+    record : RunRecord
+        The run, as produced by the run loop.
+    force : bool
+        Overwrite an existing file. Without it an existing file is refused and left untouched.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    pastil.errors.OutputExistsError
+        ``path`` exists and ``force`` is False.
+    """
+    path = Path(path)
+    with atomic_h5(path, force=force) as f:
+        stamp(f, kind=KIND, schema_version=SCHEMA_VERSION, config=record.config)
+        f.attrs["task"] = record.task
+        f.attrs["learner"] = record.learner
+        f.attrs["variant"] = record.variant
+        f.attrs["seed"] = np.int64(record.seed)
+        f.attrs["n_rounds"] = np.int64(len(record.rounds))
+        f.attrs["segment_names"] = _str_array(record.segment_names)
+        _array(f, "t", record.t_s, "s")
+        _array(f, "features", record.features, "1")
+        for name in ("w_k0", "w_p0"):
+            value = getattr(record, name)
+            if value is not None:
+                _array(f, name, value, _ROUND_ARRAYS[name[:-1]][1])
+        _arrays(f.create_group("learner_state", track_order=True), record.learner_state)
+        for rnd in record.rounds:
+            g = f.create_group(_round_name(rnd.index), track_order=True)
+            g.attrs["index"] = np.int64(rnd.index)
+            for ds_name, (field, units) in _ROUND_ARRAYS.items():
+                ds = _array(g, ds_name, getattr(rnd, field), units)
+                if ds_name in ("segment", "prev_segment"):
+                    ds.attrs["code_names"] = _str_array(record.segment_names)
+            _execution(g, rnd.cost, rnd.events, rnd.draws, rnd.extras)
+        if record.final is not None:
+            _final(f.create_group("final", track_order=True), record.final)
+        if record.evaluations:
+            ev = f.create_group("evaluations", track_order=True)
+            for name, rec in record.evaluations.items():
+                _final(ev.create_group(name, track_order=True), rec)
+    return path
+
+
+def _round_name(index: int) -> str:
+    return f"round_{index:03d}"
+
+
+def _str_array(names: Iterable[str]) -> np.ndarray:
+    return np.array(list(names), dtype=h5py.string_dtype())
+
+
+def _array(g: h5py.Group, name: str, value: np.ndarray, units: str | None = None) -> h5py.Dataset:
+    value = np.asarray(value)
+    if value.ndim == 0 or value.size == 0:
+        ds = g.create_dataset(name, data=value)
+    else:
+        chunks = value.shape if value.nbytes <= _WHOLE_CHUNK_BYTES else True
+        ds = g.create_dataset(name, data=value, chunks=chunks, compression="gzip", compression_opts=4,
+                              shuffle=True, fletcher32=True)
+    if units is not None:
+        ds.attrs["units"] = units
+    return ds
+
+
+def _arrays(g: h5py.Group, arrays: Mapping[str, np.ndarray]) -> None:
+    for name, value in arrays.items():
+        _array(g, name, value)
+
+
+def _execution(g: h5py.Group, cost: Mapping[str, float], events, draws: Mapping[str, float],
+               extras: Mapping[str, np.ndarray]) -> None:
+    """Cost attributes and the events, draws and extras subgroups shared by round and final groups."""
+    g.attrs["cost"] = float(cost["total"])
+    for name, value in cost.items():
+        if name != "total":
+            g.attrs[f"cost_{name}"] = float(value)
+    ev = g.create_group("events")
+    ev.create_dataset("name", data=_str_array(name for name, _ in events), dtype=h5py.string_dtype())
+    ds = ev.create_dataset("time_s", data=np.array([t for _, t in events], dtype=np.float64))
+    ds.attrs["units"] = "s"
+    dr = g.create_group("draws", track_order=True)
+    for name, value in draws.items():
+        dr.attrs[name] = float(value)
+    _arrays(g.create_group("extras", track_order=True), extras)
+
+
+def _final(g: h5py.Group, rec: FinalRecord) -> None:
+    for ds_name, (field, units) in _FINAL_ARRAYS.items():
+        _array(g, ds_name, getattr(rec, field), units)
+    _execution(g, rec.cost, rec.events, rec.draws, rec.extras)
+
+
+# ---------------------------------------------------------------------------------------------------- reading
+
+def open_run(path: str | os.PathLike) -> h5py.File:
+    """Open a run file read-only for plain-h5py access, after the checks of :func:`read_run`.
+
+    Use as ``with open_run(path) as f: xi = f["round_003/xi_nc"][()]``.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        Missing, not HDF5 (or truncated), not a pastil file, another kind of pastil file, a newer schema
+        version, or partial; the message says which.
+    """
+    return open_checked(path, kind=KIND, max_schema_version=SCHEMA_VERSION)
+
+
+def read_run(path: str | os.PathLike) -> RunRecord:
+    """Read a whole run file back into a :class:`~pastil.records.RunRecord` (arrays bit-identical).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        As :func:`open_run`, and for a file whose content is damaged or lacks a dataset of the schema.
+    """
+    with open_run(path) as f, _damaged(path):
+        a = f.attrs
+        n_rounds = int(a["n_rounds"])
+        segment_names = tuple(_strs(a["segment_names"]))
+        rounds = []
+        for i in range(n_rounds):
+            g = f[_round_name(i)]
+            arrays = {field: g[ds][()] for ds, (field, _) in _ROUND_ARRAYS.items()}
+            cost, events, draws, extras = _read_execution(g)
+            rounds.append(RoundRecord(index=i, cost=cost, events=events, draws=draws, extras=extras, **arrays))
+        evaluations = {name: _read_final(g) for name, g in f.get("evaluations", {}).items()}
+        return RunRecord(
+            task=str(a["task"]),
+            learner=str(a["learner"]),
+            variant=str(a["variant"]),
+            seed=int(a["seed"]),
+            config=json.loads(a["config"]),
+            t_s=f["t"][()],
+            features=f["features"][()],
+            rounds=tuple(rounds),
+            final=_read_final(f["final"]) if "final" in f else None,
+            learner_state=_read_arrays(f["learner_state"]),
+            segment_names=segment_names,
+            w_k0=f["w_k0"][()] if "w_k0" in f else None,
+            w_p0=f["w_p0"][()] if "w_p0" in f else None,
+            evaluations=evaluations,
+        )
+
+
+class _damaged:
+    """Turn a missing item or a failed read inside a file that passed its checks into a DataFileError."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = path
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        if kind is None or issubclass(kind, DataFileError):
+            return False
+        if issubclass(kind, (KeyError, OSError, ValueError, TypeError, json.JSONDecodeError)):
+            raise DataFileError(f"{self.path}: damaged run file or not of schema {SCHEMA_VERSION} ({exc})") from None
+        return False
+
+
+def _strs(values: Any) -> list[str]:
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in np.atleast_1d(values)]
+
+
+def _read_arrays(g: h5py.Group) -> dict[str, np.ndarray]:
+    return {name: ds[()] for name, ds in g.items()}
+
+
+def _read_execution(g: h5py.Group) -> tuple[dict[str, float], tuple[tuple[str, float], ...], dict[str, float],
+                                             dict[str, np.ndarray]]:
+    cost = _read_cost(g)
+    names = g["events/name"].asstr()[()]
+    times = g["events/time_s"][()]
+    events = tuple((str(n), float(t)) for n, t in zip(names, times))
+    draws = {k: float(v) for k, v in g["draws"].attrs.items()}
+    return cost, events, draws, _read_arrays(g["extras"])
+
+
+def _read_cost(g: h5py.Group) -> dict[str, float]:
+    cost = {"total": float(g.attrs["cost"])}
+    cost.update({k[5:]: float(v) for k, v in g.attrs.items() if k.startswith("cost_")})
+    return cost
+
+
+def _read_final(g: h5py.Group) -> FinalRecord:
+    cost, events, draws, extras = _read_execution(g)
+    return FinalRecord(xi=g["xi"][()], stiffness=g["stiffness"][()], cost=cost, events=events, draws=draws,
+                       extras=extras)
+
+
+# ----------------------------------------------------------------------------------------------------- tables
+
+_ID_COLUMNS = ["file", "task", "learner", "variant", "seed"]
+
+
+def _evaluated_groups(f: h5py.File) -> Iterable[tuple[int, str, h5py.Group]]:
+    """(round, label, group) for every execution with a cost: rounds, then ``final`` and ``evaluations/*``.
+
+    The final evaluations get ``round = n_rounds``: the policy after all ``n_rounds`` updates, just as the
+    ξ_nc of round ``i`` executes the policy after ``i`` updates.
+    """
+    n_rounds = int(f.attrs["n_rounds"])
+    for i in range(n_rounds):
+        yield i, _round_name(i), f[_round_name(i)]
+    if "final" in f:
+        yield n_rounds, "final", f["final"]
+    for name, g in f.get("evaluations", {}).items():
+        yield n_rounds, f"evaluations/{name}", g
+
+
+def _table(paths: Iterable[str | os.PathLike] | str | os.PathLike, row_values) -> list[list[Any]]:
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    rows = []
+    for path in paths:
+        with open_run(path) as f, _damaged(path):
+            ident = [str(path), str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"]),
+                     int(f.attrs["seed"])]
+            for rnd, label, g in _evaluated_groups(f):
+                rows.extend([*ident, rnd, label, *values] for values in row_values(g))
+    return rows
+
+
+def costs_table(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> pd.DataFrame:
+    """Tidy cost table: one row per (file, evaluated execution, cost component).
+
+    Parameters
+    ----------
+    paths : path or iterable of paths
+        Run files.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``file, task, learner, variant, seed, round, label, component, value``. ``label`` is the
+        HDF5 group (``round_000``, ..., ``final``, ``evaluations/<name>``); ``round`` is the number of updates
+        before the execution (``n_rounds`` for the final ones); ``component`` is ``total`` or a component
+        name (``c_y``, ...), ``value`` the dimensionless cost.
+    """
+    rows = _table(paths, lambda g: list(_read_cost(g).items()))
+    columns = [*_ID_COLUMNS, "round", "label", "component", "value"]
+    return _typed(pd.DataFrame(rows, columns=columns))
+
+
+def rounds_table(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> pd.DataFrame:
+    """One row per evaluated execution (rounds, ``final``, ``evaluations/<name>``) with its total cost.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``file, task, learner, variant, seed, round, label, cost``; see :func:`costs_table`.
+    """
+    rows = _table(paths, lambda g: [(float(g.attrs["cost"]),)])
+    return _typed(pd.DataFrame(rows, columns=[*_ID_COLUMNS, "round", "label", "cost"]))
+
+
+def _typed(df: pd.DataFrame) -> pd.DataFrame:
+    return df.astype({"seed": "int64", "round": "int64"})
+
+
+def summary(path: str | os.PathLike) -> str:
+    """A few lines for ``pastil inspect``: identity, provenance, rounds and costs, final cost, events."""
+    run = read_run(path)
+    with open_run(path) as f:
+        a = f.attrs
+        made = f"{a.get('created_utc', '?')}, pastil {a.get('pastil_version', '?')}, " \
+               f"commit {str(a.get('git_commit', '?'))[:10]}, schema {int(a['schema_version'])}"
+    n = run.t_s.shape[0]
+    rate = f"{(n - 1) / (run.t_s[-1] - run.t_s[0]):.0f} Hz" if n > 1 and run.t_s[-1] > run.t_s[0] else "?"
+    lines = [
+        str(path),
+        f"  run          {run.task} / {run.learner} / {run.variant}, seed {run.seed}",
+        f"  written      {made}",
+        f"  samples      {n} per execution at {rate}, {run.features.shape[1]} features",
+        f"  rounds       {len(run.rounds)}; cost of xi_nc per round: "
+        + (" ".join(f"{r.cost['total']:.4g}" for r in run.rounds) or "-"),
+    ]
+    if run.final is not None:
+        lines.append(f"  final        {_cost_text(run.final.cost)}")
+        lines.append(f"  events       {_events_text(run.final.events)} (final execution)")
+    for name, rec in run.evaluations.items():
+        lines.append(f"  {name:<12} {_cost_text(rec.cost)}")
+    return "\n".join(lines)
+
+
+def _cost_text(cost: Mapping[str, float]) -> str:
+    parts = ", ".join(f"{k} {v:.4g}" for k, v in cost.items() if k != "total")
+    return f"cost {cost['total']:.4g}" + (f" ({parts})" if parts else "")
+
+
+def _events_text(events) -> str:
+    return ", ".join(f"{name} at {t:.2f} s" for name, t in events) or "none"

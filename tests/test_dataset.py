@@ -1,0 +1,278 @@
+"""The run file: bit-identical round trip, atomic writes, refusal of partial/foreign/corrupt/newer files, tables."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import h5py
+import numpy as np
+import pytest
+
+from pastil import dataset
+from pastil.dataset import SCHEMA_VERSION, costs_table, open_run, read_run, rounds_table, summary, write_run
+from pastil.errors import DataFileError, OutputExistsError
+from pastil.provenance import stamp
+from pastil.records import FinalRecord, RoundRecord, RunRecord
+
+SEGMENTS = ("none", "consistent", "inconsistent", "first")
+
+
+def _min_jerk(s):
+    return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+def _execution(t, rng, lag_s, mass_kg):
+    """A smooth pose along 1/8 of a circle of radius 0.7 m, lagging behind the reference by a first-order filter."""
+    theta = -0.4 + 0.8 * _min_jerk(np.clip(t / 4.0, 0, 1))
+    ref = np.column_stack([0.7 * np.cos(theta), 0.7 * np.sin(theta), np.full_like(t, 0.5),
+                           np.full_like(t, np.pi), 0.01 * np.sin(t), np.zeros_like(t)])
+    alpha = 0.01 / (lag_s + 0.01)
+    out = ref.copy()
+    for k in range(1, t.size):
+        out[k] = out[k - 1] + alpha * (ref[k] - out[k - 1])
+    out[:, 2] -= 0.002 * mass_kg * (t > 1.6)
+    return ref, out + 1e-5 * rng.standard_normal(out.shape)
+
+
+def synthetic_run(n_rounds=3, n_samples=520, n_features=25, final=True, seed=0) -> RunRecord:
+    """A run record with arrays shaped and smooth like a simulated Push run (not random noise)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_samples) / 100.0
+    centres = np.linspace(0, t[-1], n_features)
+    phi = np.exp(-0.5 * ((t[:, None] - centres) / 0.15) ** 2)
+    phi /= phi.sum(axis=1, keepdims=True)
+    w_k = np.full((n_features, 3), 50.0)
+    w_p = rng.normal(0, 0.01, (n_features, 6))
+    w_k0, w_p0 = w_k.copy(), w_p.copy()
+    correcting = (t > 1.0) & (t < 3.5)
+    rounds = []
+    for i in range(n_rounds):
+        mass = float(rng.uniform(2, 3))
+        xi_ref, xi_nc = _execution(t, rng, 0.08, mass)
+        _, xi_corr = _execution(t, rng, 0.05, mass)
+        xi_corr[:, 1] += 0.03 * np.sin(np.pi * np.clip((t - 1.0) / 2.5, 0, 1)) * correcting
+        force = np.zeros((n_samples, 3))
+        force[:, 1] = np.clip(400 * (xi_corr[:, 1] - xi_nc[:, 1]), -148.5, 148.5) * correcting
+        err = (xi_corr - xi_nc) * correcting[:, None]
+        segment = np.where(correcting[:, None], 1 + (np.abs(err) > 0.01), 0).astype(np.int8)
+        prev = np.zeros_like(segment) if i == 0 else rounds[-1].segment
+        dK = np.where(segment == 1, 20.0, np.where(segment == 2, -30.0, 0.0)) * np.abs(err) * 100
+        dP = 0.5 * err
+        dw_k = np.linalg.lstsq(phi, dK[:, :3], rcond=None)[0]
+        dw_p = np.linalg.lstsq(phi, dP, rcond=None)[0]
+        w_k, w_p = w_k + dw_k, w_p + dw_p
+        box = xi_nc[:, :3] + [0, 0.1, 0]
+        rounds.append(RoundRecord(
+            index=i, xi_ref=xi_ref, xi_nc=xi_nc, xi_corr=xi_corr, stiffness=phi @ w_k, dK=dK, dP=dP,
+            segment=segment, prev_segment=prev, dw_k=dw_k, dw_p=dw_p, w_k=w_k, w_p=w_p,
+            cost={"total": 1.0 / (i + 1), "c_y": 0.5 / (i + 1), "c_t": 0.3 / (i + 1), "c_s": 0.2 / (i + 1)},
+            events=(("contact_begin", 0.8 + 0.01 * i), ("mass_change", 2.1), ("contact_end", 3.9)),
+            draws={"mass_kg": mass}, oracle_force_n=force,
+            extras={"box_xyz_nc": box, "box_xyz_corr": xi_corr[:, :3] + [0, 0.1, 0]},
+        ))
+    fin = None
+    evaluations = {}
+    if final:
+        _, xi = _execution(t, rng, 0.08, 2.5)
+        fin = FinalRecord(xi=xi, stiffness=phi @ w_k, cost={"total": 0.2, "c_y": 0.1, "c_t": 0.05, "c_s": 0.05},
+                          events=(("contact_begin", 0.79),), draws={"mass_kg": 2.5}, extras={"box_xyz": xi[:, :3]})
+        evaluations = {"constant_50": FinalRecord(xi=xi, stiffness=np.full((n_samples, 3), 50.0),
+                                                  cost={"total": 0.4, "c_y": 0.3}, events=())}
+    config = {"rounds": n_rounds, "learner": {"alpha": 2.5, "offsets": [0.01, 0.02]}, "task": {"name": "push"}}
+    return RunRecord(task="push", learner="ha-pastil", variant="default", seed=seed, config=config, t_s=t,
+                     features=phi, rounds=tuple(rounds), final=fin,
+                     learner_state={"prev_segment": rounds[-1].segment if rounds else np.zeros((n_samples, 6),
+                                                                                               np.int8),
+                                    "n_updates": np.int64(n_rounds)},
+                     segment_names=SEGMENTS, w_k0=w_k0, w_p0=w_p0, evaluations=evaluations)
+
+
+def _assert_same_arrays(a, b, fields):
+    for name in fields:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert x.tobytes() == y.tobytes(), name
+
+
+def _assert_same_dicts_of_arrays(a, b):
+    assert list(a) == list(b)
+    for k in a:
+        assert np.asarray(a[k]).dtype == np.asarray(b[k]).dtype and np.array_equal(a[k], b[k]), k
+
+
+ROUND_ARRAYS = ["xi_ref", "xi_nc", "xi_corr", "stiffness", "dK", "dP", "segment", "prev_segment", "dw_k", "dw_p",
+                "w_k", "w_p", "oracle_force_n"]
+
+
+def test_round_trip_is_bit_identical(tmp_path):
+    run = synthetic_run()
+    back = read_run(write_run(tmp_path / "run.h5", run))
+    assert (back.task, back.learner, back.variant, back.seed) == ("push", "ha-pastil", "default", 0)
+    assert back.config == run.config and back.segment_names == SEGMENTS
+    _assert_same_arrays(back, run, ["t_s", "features", "w_k0", "w_p0"])
+    _assert_same_dicts_of_arrays(back.learner_state, run.learner_state)
+    assert len(back.rounds) == 3
+    for r, s in zip(back.rounds, run.rounds):
+        _assert_same_arrays(r, s, ROUND_ARRAYS)
+        assert r.index == s.index and r.cost == s.cost and r.events == s.events and r.draws == s.draws
+        _assert_same_dicts_of_arrays(r.extras, s.extras)
+    for r, s in [(back.final, run.final), *zip(back.evaluations.values(), run.evaluations.values())]:
+        _assert_same_arrays(r, s, ["xi", "stiffness"])
+        assert r.cost == s.cost and r.events == s.events and r.draws == s.draws
+        _assert_same_dicts_of_arrays(r.extras, s.extras)
+    assert list(back.evaluations) == ["constant_50"]
+
+
+def test_run_without_final_or_rounds_round_trips(tmp_path):
+    back = read_run(write_run(tmp_path / "r.h5", synthetic_run(n_rounds=0, final=False)))
+    assert back.rounds == () and back.final is None and back.evaluations == {}
+
+
+def test_layout_is_readable_with_plain_h5py(tmp_path):
+    run = synthetic_run()
+    with h5py.File(write_run(tmp_path / "run.h5", run), "r") as f:
+        assert f.attrs["complete"] and f.attrs["kind"] == "run" and f.attrs["schema_version"] == SCHEMA_VERSION
+        assert (f.attrs["task"], f.attrs["learner"], f.attrs["variant"], f.attrs["seed"]) == (
+            "push", "ha-pastil", "default", 0)
+        assert json.loads(f.attrs["config"]) == run.config
+        assert f["t"].shape == (520,) and f["features"].shape == (520, 25)
+        g = f["round_001"]
+        assert g["xi_nc"].compression == "gzip" and g["xi_nc"].shuffle
+        assert np.array_equal(g["oracle_force"][()], run.rounds[1].oracle_force_n)
+        assert g["segment"].dtype == np.int8
+        assert list(g["segment"].attrs["code_names"]) == list(SEGMENTS)
+        assert g.attrs["cost"] == run.rounds[1].cost["total"] and g.attrs["cost_c_y"] == run.rounds[1].cost["c_y"]
+        assert list(g["events/name"].asstr()[()]) == ["contact_begin", "mass_change", "contact_end"]
+        assert g["events/time_s"][1] == 2.1 and g["draws"].attrs["mass_kg"] == run.rounds[1].draws["mass_kg"]
+        assert f["final"].attrs["cost"] == 0.2 and f["evaluations/constant_50"].attrs["cost_c_y"] == 0.3
+
+
+def test_interrupted_write_leaves_no_file_and_its_temporary_copy_reads_as_partial(tmp_path, monkeypatch):
+    path = tmp_path / "out" / "run.h5"
+    left_by_kill = tmp_path / "left_by_kill.h5"
+
+    def interrupt(group, record):
+        # what kill -9 at this moment would leave on disk: the temporary file, rounds written, not complete
+        group.file.flush()
+        shutil.copyfile(group.file.filename, left_by_kill)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(dataset, "_final", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        write_run(path, synthetic_run())
+    assert list(path.parent.iterdir()) == []
+    with h5py.File(left_by_kill, "r") as f:
+        assert "round_002" in f and not f.attrs["complete"]
+    with pytest.raises(DataFileError, match="partial file"):
+        read_run(left_by_kill)
+
+
+def test_existing_output_refused_and_untouched_without_force(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run(seed=0))
+    before = path.read_bytes()
+    with pytest.raises(OutputExistsError, match="exists"):
+        write_run(path, synthetic_run(seed=1))
+    assert path.read_bytes() == before
+    write_run(path, synthetic_run(seed=1), force=True)
+    assert read_run(path).seed == 1
+
+
+def _stamped(path, *, kind="run", schema_version=SCHEMA_VERSION, complete=True):
+    with h5py.File(path, "w") as f:
+        stamp(f, kind=kind, schema_version=schema_version, config={})
+        f.attrs["complete"] = complete
+    return path
+
+
+def test_each_bad_file_refused_with_its_own_message(tmp_path):
+    good = write_run(tmp_path / "good.h5", synthetic_run())
+    truncated = tmp_path / "truncated.h5"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    foreign = tmp_path / "foreign.h5"
+    with h5py.File(foreign, "w") as f:
+        f["x"] = np.arange(3)
+    cases = {
+        _stamped(tmp_path / "partial.h5", complete=False): r"partial file",
+        foreign: r"not a pastil file",
+        truncated: r"not a readable HDF5 file",
+        _stamped(tmp_path / "newer.h5", schema_version=SCHEMA_VERSION + 1):
+            rf"schema version {SCHEMA_VERSION + 1}, this pastil reads versions 1\.\.{SCHEMA_VERSION}",
+        _stamped(tmp_path / "study.h5", kind="study"): r"a pastil 'study' file, expected a 'run' file",
+        tmp_path / "missing.h5": r"no such file",
+    }
+    for path, message in cases.items():
+        for reader in (open_run, read_run, costs_table, summary):
+            with pytest.raises(DataFileError, match=message):
+                reader(path)
+
+
+def test_run_file_missing_a_dataset_is_reported_damaged(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run())
+    with h5py.File(path, "a") as f:
+        del f["round_001/xi_nc"]
+    with pytest.raises(DataFileError, match=r"damaged run file.*xi_nc"):
+        read_run(path)
+
+
+def test_costs_table_equals_the_attributes(tmp_path):
+    paths = [write_run(tmp_path / f"s{s}.h5", synthetic_run(seed=s)) for s in (0, 1)]
+    df = costs_table(paths)
+    assert list(df.columns) == ["file", "task", "learner", "variant", "seed", "round", "label", "component", "value"]
+    # 3 rounds x 4 components + final 4 + constant_50 2, per file
+    assert len(df) == 2 * (3 * 4 + 4 + 2)
+    with h5py.File(paths[1], "r") as f:
+        for label in ("round_000", "round_002", "final", "evaluations/constant_50"):
+            rows = df[(df.seed == 1) & (df.label == label)].set_index("component").value
+            attrs = f[label].attrs
+            assert rows["total"] == attrs["cost"]
+            assert {k: rows[k] for k in rows.index if k != "total"} == {
+                k[5:]: v for k, v in attrs.items() if k.startswith("cost_")}
+    assert set(df[df.label == "final"]["round"]) == {3}
+    totals = rounds_table(paths)
+    assert list(totals.columns) == ["file", "task", "learner", "variant", "seed", "round", "label", "cost"]
+    assert len(totals) == 2 * 5
+    expected = df[df.component == "total"].value.to_numpy()
+    assert np.array_equal(totals.cost.to_numpy(), expected)
+    assert totals.seed.dtype == np.int64 and totals["round"].dtype == np.int64
+
+
+def test_summary_names_run_rounds_final_cost_and_events(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run())
+    text = summary(path)
+    assert "push / ha-pastil / default, seed 0" in text
+    assert "520 per execution at 100 Hz, 25 features" in text
+    assert "rounds       3; cost of xi_nc per round: 1 0.5 0.3333" in text
+    assert "final        cost 0.2 (c_y 0.1, c_t 0.05, c_s 0.05)" in text
+    assert "contact_begin at 0.79 s" in text and "constant_50" in text
+
+
+def test_size_of_a_15_round_run_at_520_samples(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run(n_rounds=15))
+    size_mb = path.stat().st_size / 1e6
+    print(f"15-round T=520 run file: {size_mb:.2f} MB")
+    assert size_mb < 3.0
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(xi_nc=np.zeros((519, 6))), r"xi_nc must have shape \(520, 6\), got \(519, 6\)"),
+    (dict(cost={"c_y": 1.0}), r"cost must contain 'total'"),
+    (dict(segment=np.full((520, 6), 1.5)), r"segment must hold integer codes"),
+    (dict(w_k=np.zeros((3, 3))), r"w_k must have shape \(25, 3\), got \(3, 3\)"),
+    (dict(extras={"a/b": np.zeros(3)}), r"extra name must be non-empty without '/'"),
+])
+def test_round_record_refuses_bad_shapes_and_names(change, message):
+    rnd = synthetic_run(n_rounds=1, final=False).rounds[0]
+    fields = {k: getattr(rnd, k) for k in rnd.__dataclass_fields__}
+    fields.update(change)
+    with pytest.raises(ValueError, match=message):
+        RoundRecord(**fields)
+
+
+def test_run_record_refuses_nan_in_config_and_unnamed_codes():
+    run = synthetic_run(n_rounds=1)
+    fields = {k: getattr(run, k) for k in run.__dataclass_fields__}
+    with pytest.raises(ValueError, match="config must be JSON-able with finite numbers"):
+        RunRecord(**{**fields, "config": {"alpha": float("nan")}})
+    with pytest.raises(ValueError, match="uses code 2, segment_names has 2"):
+        RunRecord(**{**fields, "segment_names": ("none", "consistent")})
