@@ -37,6 +37,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_inspect(args: argparse.Namespace) -> int:
+    from pastil.dataset import summary
+
+    status = 0
+    for i, path in enumerate(args.files):
+        try:
+            text = summary(path)
+        except PastilError as exc:
+            # one bad file among many is reported and the others still shown
+            print(f"pastil: error: {exc}", file=sys.stderr)
+            status = 1
+            continue
+        print(("\n" if i else "") + text)
+    return status
+
+
 def build_parser() -> argparse.ArgumentParser:
     from pastil.studies import STUDIES
 
@@ -66,6 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--full", action="store_true", help="the thesis's full grid instead of the quick one")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
     reproduce.set_defaults(func=_cmd_reproduce)
+
+    inspect = sub.add_parser("inspect", help="summarise run files (task, learner, seed, rounds, costs, events)")
+    inspect.add_argument("files", nargs="+", type=Path, metavar="FILE", help="run files (.h5)")
+    inspect.set_defaults(func=_cmd_inspect)
     return parser
 
 
