@@ -1,0 +1,244 @@
+"""Execute one episode: a reference pose trajectory and a stiffness schedule through the impedance controller.
+
+The loop runs at the control rate of the world (1 kHz): read state and model, compute the impedance torques
+(:func:`pastil.sim.impedance.impedance_torque`), clamp them to the Panda's limits, apply the external force of
+``force_fn`` (the oracle) at the end effector, step. Every ``log_every``-th step is recorded, since PyBullet does not
+report commanded torques or applied forces. Instability raises :class:`pastil.errors.UnstableSimulationError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+import numpy as np
+
+from pastil.errors import UnstableSimulationError
+from pastil.sim import panda
+from pastil.sim.impedance import (
+    STIFFNESS_RANGE_N_PER_M,
+    ImpedanceGains,
+    clamp_torque,
+    impedance_torque,
+    task_model,
+)
+from pastil.sim.rotations import check_quaternion, orientation_error, pose_from_position_quat, quat_from_pose
+from pastil.sim.world import World
+
+#: Refresh M, Λ, Λ^½ and Nᵀ every this many control steps (J, bias and state are read every step); see
+#: docs/reproduction-notes.md for the measured effect.
+DYNAMICS_EVERY = 1
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """When an episode counts as unstable.
+
+    Attributes
+    ----------
+    joint_speed_ratio : float
+        Largest allowed |q̇| as a multiple of the Panda's joint velocity limits.
+    saturation_s : float
+        Longest allowed continuous time with some joint torque at its limit, s.
+    """
+
+    joint_speed_ratio: float = 1.0
+    saturation_s: float = 0.25
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One executed episode at the log rate (N samples; every ``log_every``-th control step).
+
+    Attributes
+    ----------
+    t_s : (N,) time of each sample, s.
+    pose : (N, 6) executed end-effector pose (position m, rotation vector rad relative to ``q_nominal``).
+    reference : (N, 6) reference pose at the same steps.
+    stiffness : (N, 3) translational stiffness used, N/m.
+    force_n : (N, 3) external force applied to the end effector, N (world frame).
+    torque_nm : (N, 7) commanded (clamped) joint torques, N·m.
+    bodies : name -> (N, 3) positions of the tracked bodies, m.
+    max_torque_ratio : largest |τ| / limit over all control steps (1 means saturated).
+    max_joint_speed_ratio : largest |q̇| / velocity limit over all control steps.
+    """
+
+    t_s: np.ndarray
+    pose: np.ndarray
+    reference: np.ndarray
+    stiffness: np.ndarray
+    force_n: np.ndarray
+    torque_nm: np.ndarray
+    bodies: dict = field(default_factory=dict)
+    max_torque_ratio: float = 0.0
+    max_joint_speed_ratio: float = 0.0
+
+
+def _check_inputs(reference_pose, stiffness_n_per_m, stiffness_range) -> tuple[np.ndarray, np.ndarray]:
+    ref = np.asarray(reference_pose, dtype=float)
+    if ref.ndim != 2 or ref.shape[1] != 6 or ref.shape[0] < 1:
+        raise ValueError(f"reference_pose: expected an array of shape (T, 6), got shape {ref.shape}")
+    if not np.all(np.isfinite(ref)):
+        raise ValueError("reference_pose: expected finite values of shape (T, 6), got NaN or inf")
+    k = np.asarray(stiffness_n_per_m, dtype=float)
+    if k.shape != (ref.shape[0], 3):
+        raise ValueError(f"stiffness_n_per_m: expected shape ({ref.shape[0]}, 3) (T, 3), got shape {k.shape}")
+    lo, hi = stiffness_range
+    if not np.all(np.isfinite(k)) or k.min() < lo or k.max() > hi:
+        bad = k[~(np.isfinite(k) & (k >= lo) & (k <= hi))]
+        raise ValueError(f"stiffness_n_per_m: expected values in [{lo:g}, {hi:g}] N/m, got {bad.flat[0]!r}")
+    return ref, k
+
+
+def execute(
+    world: World,
+    reference_pose,
+    stiffness_n_per_m,
+    *,
+    q_nominal,
+    rotational_stiffness_nm_per_rad: float = ImpedanceGains.rotational_stiffness_nm_per_rad,
+    force_fn: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None,
+    on_step: Callable[[int, float, World], None] | None = None,
+    tracked_bodies: Mapping[str, int] | None = None,
+    log_every: int = 10,
+    damping_ratio: float = 1.0,
+    posture_q7=None,
+    feedforward: bool = True,
+    limits: SafetyLimits = SafetyLimits(),
+    stiffness_range_n_per_m: tuple[float, float] = STIFFNESS_RANGE_N_PER_M,
+    dynamics_every: int = DYNAMICS_EVERY,
+) -> EpisodeRecord:
+    """Run ``reference_pose`` with ``stiffness_n_per_m`` from the world's current state; return the record.
+
+    Parameters
+    ----------
+    world : World
+        The simulation, in the state the episode starts from (rebuild it per episode for bit-identical runs).
+    reference_pose : array, shape (T, 6)
+        Reference pose ξ at the control rate (project convention, see :mod:`pastil.sim.rotations`).
+    stiffness_n_per_m : array, shape (T, 3)
+        Translational stiffness along world x, y, z at each step, within ``stiffness_range_n_per_m``.
+    q_nominal : array, shape (4,)
+        Nominal orientation (xyzw) the rotation vectors of ξ are relative to.
+    rotational_stiffness_nm_per_rad : float
+        Fixed rotational stiffness.
+    force_fn : callable ``(t_s, ee_pos (3,), ee_vel (3,)) -> (3,)``, optional
+        External force on the end effector (world frame, N) at each step: the oracle.
+    on_step : callable ``(k, t_s, world)``, optional
+        Called after control step ``k``, with ``t_s`` the time reached.
+    tracked_bodies : dict name -> body id, optional
+        Bodies whose positions are logged.
+    log_every : int
+        Log one sample per this many control steps (10 -> 100 Hz).
+    damping_ratio : float
+        ζ of the damping design (1: critical).
+    posture_q7 : array (7,), optional
+        Nullspace posture; the arm's configuration at the start by default.
+    feedforward : bool
+        Use the reference velocity and acceleration (finite differences of ξ) as in eq. 2.1-2.2.
+    limits : SafetyLimits
+        When to declare the simulation unstable.
+    stiffness_range_n_per_m : (float, float)
+        Allowed stiffness; the policy's bound [10, 1500] N/m by default.
+    dynamics_every : int
+        Refresh M and the task model every this many steps.
+    """
+    ref, k_trans = _check_inputs(reference_pose, stiffness_n_per_m, stiffness_range_n_per_m)
+    q_nominal = check_quaternion(q_nominal)
+    if log_every < 1 or dynamics_every < 1:
+        raise ValueError(f"log_every and dynamics_every must be >= 1, got {log_every}, {dynamics_every}")
+    gains = ImpedanceGains(rotational_stiffness_nm_per_rad, damping_ratio)
+    dt = world.dt_s
+    n_steps = ref.shape[0]
+    quat_d = quat_from_pose(ref, q_nominal)
+    if feedforward and n_steps > 2:
+        vel_d = np.gradient(ref, dt, axis=0)
+        acc_d = np.gradient(vel_d, dt, axis=0)
+    else:
+        vel_d = np.zeros_like(ref)
+        acc_d = np.zeros_like(ref)
+    stiffness6 = np.empty((n_steps, 6))
+    stiffness6[:, :3] = k_trans
+    stiffness6[:, 3:] = rotational_stiffness_nm_per_rad
+    tau_limit = panda.TORQUE_LIMITS_NM
+    speed_limit = panda.VELOCITY_LIMITS_RAD_S * limits.joint_speed_ratio
+    max_saturated_steps = int(round(limits.saturation_s / dt))
+    tracked = dict(tracked_bodies or {})
+
+    n_log = (n_steps + log_every - 1) // log_every
+    log_pos = np.empty((n_log, 3))
+    log_quat = np.empty((n_log, 4))
+    log_force = np.zeros((n_log, 3))
+    log_tau = np.empty((n_log, 7))
+    log_bodies = {name: np.empty((n_log, 3)) for name in tracked}
+
+    state = world.state()
+    posture = state.q.copy() if posture_q7 is None else np.asarray(posture_q7, dtype=float)
+    pose_error = np.empty(6)
+    max_tau_ratio = 0.0
+    max_speed_ratio = 0.0
+    saturated_steps = 0
+    force = None
+    model = None
+    for k in range(n_steps):
+        t_s = k * dt
+        if k:
+            state = world.state(mass_matrix=k % dynamics_every == 0)
+        if state.mass_matrix is not None:
+            model = task_model(state.jacobian, state.mass_matrix)
+        dq = state.dq
+        speed = np.abs(dq)
+        if not np.all(np.isfinite(dq)) or not np.all(np.isfinite(state.q)):
+            raise UnstableSimulationError("non-finite joint state", t_s)
+        if np.any(speed > speed_limit):
+            j = int(np.argmax(speed / speed_limit))
+            raise UnstableSimulationError(
+                f"joint {j + 1} speed {speed[j]:.2f} rad/s beyond {speed_limit[j]:.2f} rad/s", t_s)
+        pose_error[:3] = ref[k, :3] - state.ee_pos
+        pose_error[3:] = orientation_error(quat_d[k], state.ee_quat)
+        tau_raw = impedance_torque(
+            state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
+            posture - state.q, dq, gains,
+        )
+        tau = clamp_torque(tau_raw, tau_limit)
+        ratio = np.abs(tau_raw / tau_limit).max()
+        if ratio >= 1.0:
+            saturated_steps += 1
+            if saturated_steps > max_saturated_steps:
+                raise UnstableSimulationError(
+                    f"joint torques saturated for more than {limits.saturation_s:g} s", t_s)
+        else:
+            saturated_steps = 0
+        max_tau_ratio = max(max_tau_ratio, min(ratio, 1.0))
+        max_speed_ratio = max(max_speed_ratio, (speed / panda.VELOCITY_LIMITS_RAD_S).max())
+        if force_fn is not None:
+            force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
+            if force.shape != (3,) or not np.all(np.isfinite(force)):
+                raise ValueError(f"force_fn: expected a finite force of shape (3,), got {force!r}")
+        world.apply_end_effector_force(force)
+        if k % log_every == 0:
+            i = k // log_every
+            log_pos[i] = state.ee_pos
+            log_quat[i] = state.ee_quat
+            log_tau[i] = tau
+            if force is not None:
+                log_force[i] = force
+            for name, body in tracked.items():
+                log_bodies[name][i] = world.body_position(body)
+        world.step(tau)
+        if on_step is not None:
+            on_step(k, t_s + dt, world)
+    world.apply_end_effector_force(None)
+
+    logged = slice(0, n_steps, log_every)
+    return EpisodeRecord(
+        t_s=np.arange(n_steps)[logged] * dt,
+        pose=pose_from_position_quat(log_pos, log_quat, q_nominal),
+        reference=ref[logged].copy(),
+        stiffness=k_trans[logged].copy(),
+        force_n=log_force,
+        torque_nm=log_tau,
+        bodies=log_bodies,
+        max_torque_ratio=float(max_tau_ratio),
+        max_joint_speed_ratio=float(max_speed_ratio),
+    )

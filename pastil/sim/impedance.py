@@ -1,0 +1,127 @@
+"""Cartesian impedance control in torque mode (thesis eq. 2.1-2.3), a pure function of state, model and targets.
+
+Nothing here calls PyBullet: the model matrices (J, M, bias) come in as arrays, so the law is tested against a fake
+model as well as in simulation. The closed loop keeps the robot's own Cartesian inertia (no inertia shaping,
+K_M = Λ in eq. 2.2), which needs no force/torque sensor and makes K a physical stiffness:
+
+.. math::
+    \\tau = J^T \\left( \\Lambda \\dot v_d + D (v_d - v) + K \\Delta x \\right) + g(q) + c(q, \\dot q)
+            + N^T \\left( k_n (q_n - q) - d_n \\dot q \\right)
+
+with Λ = (J M⁻¹ Jᵀ)⁻¹ (eq. 2.3 writes J M Jᵀ, which is not the Cartesian inertia), the damping design
+D = ζ (Λ^½ K^½ + K^½ Λ^½) (Albu-Schäffer et al. 2003; ζ = 1 is critical) and the dynamically consistent nullspace
+projector Nᵀ = I − Jᵀ Λ J M⁻¹.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+#: Translational stiffness range the policy may set, N/m (thesis 4.1).
+STIFFNESS_RANGE_N_PER_M = (10.0, 1500.0)
+
+
+@dataclass(frozen=True)
+class ImpedanceGains:
+    """Fixed controller gains (the translational stiffness comes from the policy at every step).
+
+    Attributes
+    ----------
+    rotational_stiffness_nm_per_rad : float
+        Stiffness holding the orientation, the same about x, y, z.
+    damping_ratio : float
+        ζ of the damping design; 1 is critical.
+    nullspace_stiffness_nm_per_rad, nullspace_damping_nms_per_rad : float
+        Joint-space posture spring and damper, acting only in the nullspace of the task.
+    """
+
+    rotational_stiffness_nm_per_rad: float = 50.0
+    damping_ratio: float = 1.0
+    nullspace_stiffness_nm_per_rad: float = 10.0
+    nullspace_damping_nms_per_rad: float = 2.0
+
+    def __post_init__(self):
+        for name in ("rotational_stiffness_nm_per_rad", "damping_ratio", "nullspace_stiffness_nm_per_rad",
+                     "nullspace_damping_nms_per_rad"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+class TaskModel(NamedTuple):
+    """Task-space quantities derived from (J, M); refreshed together.
+
+    Attributes
+    ----------
+    inertia : (6, 6) Λ = (J M⁻¹ Jᵀ)⁻¹.
+    inertia_sqrt : (6, 6) its symmetric square root Λ^½.
+    nullspace_t : (7, 7) Nᵀ = I − Jᵀ Λ J M⁻¹.
+    """
+
+    inertia: np.ndarray
+    inertia_sqrt: np.ndarray
+    nullspace_t: np.ndarray
+
+
+def task_model(jacobian: np.ndarray, mass_matrix: np.ndarray) -> TaskModel:
+    """Cartesian inertia, its square root and the nullspace projector from J (6, 7) and M (7, 7).
+
+    One eigendecomposition of J M⁻¹ Jᵀ = V diag(w) Vᵀ gives Λ = V diag(1/w) Vᵀ and Λ^½ = V diag(w^-½) Vᵀ.
+    """
+    m_inv = np.linalg.inv(mass_matrix)
+    jm = jacobian @ m_inv
+    w, v = np.linalg.eigh(jm @ jacobian.T)
+    inertia = (v / w) @ v.T
+    inertia_sqrt = (v / np.sqrt(w)) @ v.T
+    nullspace_t = np.eye(jacobian.shape[1]) - jacobian.T @ (inertia @ jm)
+    return TaskModel(inertia, inertia_sqrt, nullspace_t)
+
+
+def damping_matrix(inertia_sqrt: np.ndarray, stiffness: np.ndarray, damping_ratio: float = 1.0) -> np.ndarray:
+    """D = ζ (Λ^½ K^½ + K^½ Λ^½) for diagonal K given as its diagonal ``stiffness`` (6,); (6, 6).
+
+    For Λ = m I this is 2 ζ √(k m), critical damping of every axis at ζ = 1 (thesis eq. 2.3 with Λ).
+    """
+    k_sqrt = np.sqrt(stiffness)
+    return damping_ratio * (inertia_sqrt * k_sqrt + k_sqrt[:, None] * inertia_sqrt)
+
+
+def impedance_torque(
+    jacobian: np.ndarray,
+    model: TaskModel,
+    bias: np.ndarray,
+    pose_error: np.ndarray,
+    twist_error: np.ndarray,
+    accel_ff: np.ndarray,
+    stiffness: np.ndarray,
+    posture_error: np.ndarray,
+    dq: np.ndarray,
+    gains: ImpedanceGains,
+) -> np.ndarray:
+    """Joint torques (7,) of the impedance law (unclamped; see :func:`clamp_torque`).
+
+    Parameters
+    ----------
+    jacobian : (6, 7) J at the control frame, linear rows first.
+    model : TaskModel of (J, M).
+    bias : (7,) gravity + Coriolis torques g + c, N·m.
+    pose_error : (6,) Δx = [x_d − x, orientation error as a world-frame rotation vector].
+    twist_error : (6,) Δv = v_d − v.
+    accel_ff : (6,) desired acceleration v̇_d (feedforward through Λ, eq. 2.1).
+    stiffness : (6,) diagonal of K: translational N/m, rotational N·m/rad.
+    posture_error : (7,) q_n − q, rad.
+    dq : (7,) joint velocities, rad/s.
+    gains : the fixed gains (damping ratio, nullspace spring and damper).
+    """
+    damping = damping_matrix(model.inertia_sqrt, stiffness, gains.damping_ratio)
+    wrench = stiffness * pose_error + damping @ twist_error + model.inertia @ accel_ff
+    posture = gains.nullspace_stiffness_nm_per_rad * posture_error - gains.nullspace_damping_nms_per_rad * dq
+    return jacobian.T @ wrench + bias + model.nullspace_t @ posture
+
+
+def clamp_torque(tau: np.ndarray, limits_nm: np.ndarray) -> np.ndarray:
+    """Clip torques to ± ``limits_nm`` (the Panda's 87/12 N·m; PyBullet enforces none)."""
+    return np.clip(tau, -limits_nm, limits_nm)

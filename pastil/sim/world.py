@@ -1,0 +1,234 @@
+"""The simulated world: the only module that calls PyBullet for the robot and the scene.
+
+One PyBullet client per ``World`` (DIRECT unless ``gui``), a floor at z = 0 and pybullet_data's
+``franka_panda/panda.urdf`` with a fixed base at the origin. Everything leaves this module as plain numpy arrays
+in the conventions of :mod:`pastil.sim.rotations` (xyzw quaternions, 7-DOF arm vectors).
+
+PyBullet's model is made to match what it simulates: link damping zeroed, the arm's default velocity motors
+disabled, the fingers held by position control, and all nine movable DOFs passed to the model calls, whose arm
+block is then sliced (``calculateMassMatrix`` silently accepts 7 positions and returns a wrong matrix).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pybullet as p
+import pybullet_data
+
+from pastil.sim import panda
+
+_ARM = list(panda.ARM_JOINTS)
+_DOFS = list(panda.MOVABLE_JOINTS)
+_N_DOFS = len(_DOFS)
+_ZEROS9 = [0.0] * _N_DOFS
+_ORIGIN = [0.0, 0.0, 0.0]
+
+
+class RobotState(NamedTuple):
+    """Robot state and model at one instant (arrays, SI units, world frame).
+
+    Attributes
+    ----------
+    q, dq : (7,) joint positions (rad) and velocities (rad/s) of the arm.
+    ee_pos : (3,) position of the control frame (link 11, ``panda_grasptarget``), m.
+    ee_quat : (4,) its orientation, xyzw.
+    ee_twist : (6,) its linear (m/s) and angular (rad/s) velocity, J q̇.
+    jacobian : (6, 7) geometric Jacobian of the control frame, linear rows first.
+    mass_matrix : (7, 7) joint-space inertia M(q), or None if not requested.
+    bias : (7,) gravity + Coriolis/centrifugal torques, inverse dynamics at q̈ = 0, N·m.
+    """
+
+    q: np.ndarray
+    dq: np.ndarray
+    ee_pos: np.ndarray
+    ee_quat: np.ndarray
+    ee_twist: np.ndarray
+    jacobian: np.ndarray
+    mass_matrix: np.ndarray | None
+    bias: np.ndarray
+
+
+def _checked_dofs(q) -> list[float]:
+    """All nine movable DOFs as a list, refusing anything else (a 7-vector gives PyBullet a wrong mass matrix)."""
+    q = list(q)
+    if len(q) != _N_DOFS:
+        raise ValueError(f"PyBullet's model calls need all {_N_DOFS} movable DOFs (arm + fingers), got {len(q)}")
+    return q
+
+
+class World:
+    """A PyBullet world with the Panda, a floor and the boxes a task adds.
+
+    Parameters
+    ----------
+    gui : bool
+        Open the PyBullet GUI instead of the headless DIRECT client.
+    gravity : float
+        Gravity along world z, m/s² (PyBullet's default is zero).
+    dt_s : float
+        Physics and control period, s (1 kHz, as libfranka).
+    """
+
+    def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001):
+        self.dt_s = float(dt_s)
+        self._c = p.connect(p.GUI if gui else p.DIRECT)
+        c = self._c
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
+        p.setGravity(0.0, 0.0, float(gravity), physicsClientId=c)
+        p.setTimeStep(self.dt_s, physicsClientId=c)
+        self.floor = p.loadURDF("plane.urdf", physicsClientId=c)
+        # The bundled URDF's inertias are kept (see docs/reproduction-notes.md); the flag makes PyBullet use them
+        # instead of estimating them from the collision meshes.
+        self.robot = p.loadURDF(
+            "franka_panda/panda.urdf", [0, 0, 0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=c,
+        )
+        for link in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
+            p.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        p.setJointMotorControlArray(self.robot, _ARM, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=c)
+        self.set_gripper(0.04)
+        self._force = None
+        self._ee_pos = None
+        self.reset_arm(panda.HOME_Q7)
+
+    # -- lifetime -------------------------------------------------------------------------------------------
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        if self._c is not None:
+            p.disconnect(physicsClientId=self._c)
+            self._c = None
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- scene ----------------------------------------------------------------------------------------------
+    def add_box(self, half_extents_m, position_m, mass_kg: float, rgba=(0.8, 0.5, 0.2, 1.0), fixed: bool = False,
+                lateral_friction: float = 0.5) -> int:
+        """Add a box; ``fixed`` (or zero mass) makes it static. Returns its body id."""
+        c = self._c
+        half = [float(h) for h in half_extents_m]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(rgba), physicsClientId=c)
+        body = p.createMultiBody(0.0 if fixed else float(mass_kg), col, vis, [float(x) for x in position_m],
+                                 physicsClientId=c)
+        p.changeDynamics(body, -1, lateralFriction=float(lateral_friction), physicsClientId=c)
+        return body
+
+    def set_mass(self, body: int, mass_kg: float) -> None:
+        """Change a body's mass, kg."""
+        p.changeDynamics(body, -1, mass=float(mass_kg), physicsClientId=self._c)
+
+    def body_position(self, body: int) -> np.ndarray:
+        """Base position of a body, (3,) m."""
+        return np.array(p.getBasePositionAndOrientation(body, physicsClientId=self._c)[0])
+
+    def body_velocity(self, body: int) -> np.ndarray:
+        """Linear velocity of a body's base, (3,) m/s."""
+        return np.array(p.getBaseVelocity(body, physicsClientId=self._c)[0])
+
+    def attach_to_end_effector(self, body: int) -> int:
+        """Weld ``body`` to the control frame at their current relative pose (fixed constraint); returns its id."""
+        c = self._c
+        ee = p.getLinkState(self.robot, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=c)
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        inv_pos, inv_orn = p.invertTransform(ee[4], ee[5])
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        return p.createConstraint(self.robot, panda.EE_LINK, body, -1, p.JOINT_FIXED, [0, 0, 0], rel_pos,
+                                  [0, 0, 0], rel_orn, physicsClientId=c)
+
+    def in_contact(self, body_a: int, body_b: int) -> bool:
+        """Whether the two bodies touch after the last step."""
+        return len(p.getContactPoints(body_a, body_b, physicsClientId=self._c)) > 0
+
+    # -- robot ----------------------------------------------------------------------------------------------
+    def set_gripper(self, width_m: float) -> None:
+        """Hold each finger at ``width_m / 2`` by position control (width in [0, 0.08] m)."""
+        half = float(np.clip(width_m, 0.0, 0.08)) / 2.0
+        p.setJointMotorControlArray(self.robot, list(panda.FINGER_JOINTS), p.POSITION_CONTROL,
+                                    targetPositions=[half, half], forces=[panda.FINGER_FORCE_N] * 2,
+                                    physicsClientId=self._c)
+
+    def reset_arm(self, q7) -> None:
+        """Teleport the arm to ``q7`` at rest (fingers at their held width); no physics step is taken."""
+        q7 = np.asarray(q7, dtype=float)
+        if q7.shape != (7,) or not np.all(np.isfinite(q7)):
+            raise ValueError(f"expected 7 finite joint positions, got {q7!r}")
+        for j, qj in zip(_ARM, q7):
+            p.resetJointState(self.robot, j, float(qj), 0.0, physicsClientId=self._c)
+        for j in panda.FINGER_JOINTS:
+            p.resetJointState(self.robot, j, 0.02, 0.0, physicsClientId=self._c)
+        self._ee_pos = None
+
+    def inverse_kinematics(self, pos, quat_xyzw, rest_q7, iterations: int = 20, tol_m: float = 1e-5) -> np.ndarray:
+        """Joint positions (7,) placing the control frame at ``pos``/``quat_xyzw``, near ``rest_q7``.
+
+        PyBullet's damped least squares is seeded from ``rest_q7`` and refined; the arm's state is restored.
+        """
+        c, r = self._c, self.robot
+        saved = p.getJointStates(r, _DOFS, physicsClientId=c)
+        lower = [p.getJointInfo(r, j, physicsClientId=c)[8] for j in _DOFS]
+        upper = [p.getJointInfo(r, j, physicsClientId=c)[9] for j in _DOFS]
+        rest = list(np.asarray(rest_q7, dtype=float)) + [0.02, 0.02]
+        ranges = [u - lo for lo, u in zip(lower, upper)]
+        pos = [float(x) for x in pos]
+        quat = [float(x) for x in quat_xyzw]
+        q = rest
+        for i in range(iterations):
+            for j, qj in zip(_DOFS, q):
+                p.resetJointState(r, j, qj, 0.0, physicsClientId=c)
+            # The first solve pulls toward the rest posture; later ones refine from there without that pull,
+            # which otherwise leaves a sub-millimetre residual.
+            nullspace = dict(lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest) if not i else {}
+            q = list(p.calculateInverseKinematics(
+                r, panda.EE_LINK, pos, quat, maxNumIterations=200, residualThreshold=1e-8, physicsClientId=c,
+                **nullspace,
+            ))
+            for j, qj in zip(_DOFS, q):
+                p.resetJointState(r, j, qj, 0.0, physicsClientId=c)
+            got = np.array(p.getLinkState(r, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=c)[4])
+            if np.linalg.norm(got - pos) < tol_m:
+                break
+        for j, (qj, dqj, *_rest) in zip(_DOFS, saved):
+            p.resetJointState(r, j, qj, dqj, physicsClientId=c)
+        return np.array(q[:7])
+
+    def state(self, mass_matrix: bool = True) -> RobotState:
+        """Read the robot's state and model (one call per quantity; the model calls get all 9 DOFs)."""
+        c, r = self._c, self.robot
+        js = p.getJointStates(r, _DOFS, physicsClientId=c)
+        q9 = [s[0] for s in js]
+        dq9 = [s[1] for s in js]
+        link = p.getLinkState(r, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=c)
+        lin, ang = p.calculateJacobian(r, panda.EE_LINK, _ORIGIN, q9, _ZEROS9, _ZEROS9, physicsClientId=c)
+        jac = np.array(lin + ang)[:, :7]
+        dq = np.array(dq9[:7])
+        M = np.array(self.mass_matrix_of(q9))[:7, :7] if mass_matrix else None
+        bias = np.array(p.calculateInverseDynamics(r, q9, dq9, _ZEROS9, physicsClientId=c)[:7])
+        pos = np.array(link[4])
+        self._ee_pos = link[4]
+        return RobotState(np.array(q9[:7]), dq, pos, np.array(link[5]), jac @ dq, jac, M, bias)
+
+    def mass_matrix_of(self, q9) -> list:
+        """PyBullet's joint-space mass matrix (9, 9) at the nine movable DOFs ``q9``; other lengths are refused."""
+        return p.calculateMassMatrix(self.robot, _checked_dofs(q9), physicsClientId=self._c)
+
+    def apply_end_effector_force(self, f_world_n) -> None:
+        """Apply ``f_world_n`` (3,) N at the control frame, world frame, at every step until changed (None clears)."""
+        self._force = None if f_world_n is None else [float(x) for x in f_world_n]
+
+    def step(self, tau7) -> None:
+        """Command arm torques ``tau7`` (7,) N·m once, apply the end-effector force, advance one ``dt_s``."""
+        c, r = self._c, self.robot
+        p.setJointMotorControlArray(r, _ARM, p.TORQUE_CONTROL, forces=list(tau7), physicsClientId=c)
+        if self._force is not None:
+            at = self._ee_pos
+            if at is None:
+                at = p.getLinkState(r, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=c)[4]
+            p.applyExternalForce(r, panda.EE_LINK, self._force, at, p.WORLD_FRAME, physicsClientId=c)
+        p.stepSimulation(physicsClientId=c)
+        self._ee_pos = None

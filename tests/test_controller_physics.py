@@ -1,0 +1,95 @@
+"""The impedance controller in simulation, against analytic values: F/K deflection, damping, holding, limits."""
+
+import numpy as np
+import pytest
+
+from pastil.episode import SafetyLimits, execute
+from pastil.errors import UnstableSimulationError
+from pastil.sim import panda
+from pastil.sim.world import World
+
+Q_NOM = panda.GRIPPER_DOWN_XYZW
+#: A pose the tasks use: gripper down above the table area.
+TASK_POSITION_M = np.array([0.55, 0.0, 0.35])
+
+
+def task_world() -> tuple[World, np.ndarray]:
+    w = World()
+    w.reset_arm(w.inverse_kinematics(TASK_POSITION_M, Q_NOM, panda.HOME_Q7))
+    s = w.state()
+    return w, np.r_[s.ee_pos, 0.0, 0.0, 0.0]
+
+
+def hold(x0, steps):
+    return np.tile(x0, (steps, 1))
+
+
+@pytest.mark.parametrize("k_n_per_m", [100.0, 500.0, 1500.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_static_deflection_is_force_over_stiffness(k_n_per_m, axis):
+    w, x0 = task_world()
+    force = np.zeros(3)
+    force[axis] = 0.02 * k_n_per_m  # 2 cm expected
+    with w:
+        rec = execute(w, hold(x0, 2500), np.full((2500, 3), k_n_per_m), q_nominal=Q_NOM,
+                      force_fn=lambda t, p, v: force)
+    deflection = rec.pose[-20:, axis].mean() - x0[axis]
+    assert deflection == pytest.approx(force[axis] / k_n_per_m, rel=0.05)
+
+
+def overshoot(damping_ratio: float) -> float:
+    w, x0 = task_world()
+    target = x0 + np.r_[0.03, 0, 0, 0, 0, 0]
+    with w:
+        rec = execute(w, hold(target, 1500), np.full((1500, 3), 500.0), q_nominal=Q_NOM,
+                      damping_ratio=damping_ratio, log_every=1)
+    x = rec.pose[:, 0]
+    assert abs(x[-1] - target[0]) < 1e-3  # it settles on the target
+    return (x.max() - target[0]) / 0.03
+
+
+def test_step_response_is_critically_damped_and_halved_damping_overshoots():
+    critical = overshoot(1.0)
+    halved = overshoot(0.5)
+    # A single mass at ζ = 0.5 would overshoot 16 %; the x-step also excites the rotational modes coupled through
+    # Λ, which the factorization design damps too, so the measured overshoot is smaller (about 6.5 %).
+    assert critical < 0.05
+    assert halved > 0.05 and halved - critical > 0.04
+
+
+def test_holds_the_pose_within_a_millimetre_at_the_lowest_stiffness():
+    w, x0 = task_world()
+    with w:
+        rec = execute(w, hold(x0, 2000), np.full((2000, 3), 10.0), q_nominal=Q_NOM)
+    assert np.linalg.norm(rec.pose[:, :3] - x0[:3], axis=1).max() < 1e-3
+    assert np.abs(rec.pose[:, 3:]).max() < 1e-3
+
+
+def test_torques_never_exceed_the_panda_limits_even_when_saturated():
+    w, x0 = task_world()
+    with w:
+        rec = execute(w, hold(x0, 600), np.full((600, 3), 1500.0), q_nominal=Q_NOM, log_every=1,
+                      force_fn=lambda t, p, v: np.array([0.0, 0.0, -400.0]),
+                      limits=SafetyLimits(joint_speed_ratio=10.0, saturation_s=10.0))
+    assert rec.max_torque_ratio == 1.0  # the clamp was active
+    assert np.all(np.abs(rec.torque_nm) <= panda.TORQUE_LIMITS_NM)
+
+
+def test_a_joint_speed_beyond_the_limits_is_reported_as_unstable():
+    w, x0 = task_world()
+    with w, pytest.raises(UnstableSimulationError, match="speed") as info:
+        execute(w, hold(x0, 500), np.full((500, 3), 500.0), q_nominal=Q_NOM,
+                force_fn=lambda t, p, v: np.array([500.0, 0.0, 0.0]) * (t < 0.05))
+    assert 0.0 < info.value.time_s < 0.1
+
+
+def test_same_commands_give_bit_identical_episodes():
+    records = []
+    for _ in range(2):
+        w, x0 = task_world()
+        ref = hold(x0, 400) + np.linspace(0, 0.05, 400)[:, None] * np.r_[1, 1, -1, 0, 0, 0]
+        with w:
+            records.append(execute(w, ref, np.full((400, 3), 300.0), q_nominal=Q_NOM,
+                                   force_fn=lambda t, p, v: np.array([0.0, 10.0 * np.sin(20 * t), 0.0])))
+    np.testing.assert_array_equal(records[0].pose, records[1].pose)
+    np.testing.assert_array_equal(records[0].torque_nm, records[1].torque_nm)

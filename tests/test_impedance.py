@@ -1,0 +1,126 @@
+"""The impedance law against a fake model (no PyBullet): Λ, damping design, torque terms, clamps, rotations."""
+
+import numpy as np
+import pytest
+
+from pastil.sim.impedance import ImpedanceGains, clamp_torque, damping_matrix, impedance_torque, task_model
+from pastil.sim.rotations import (
+    orientation_error,
+    pose_from_position_quat,
+    quat_conjugate,
+    quat_from_pose,
+    quat_from_rotvec,
+    quat_multiply,
+    rotvec_from_quat,
+)
+
+
+def fake_model(seed=0):
+    """A random SPD mass matrix and a full-rank 6x7 Jacobian."""
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(7, 7))
+    return rng.normal(size=(6, 7)), a @ a.T + 7 * np.eye(7)
+
+
+def test_cartesian_inertia_is_the_inverse_of_j_minv_jt_not_j_m_jt():
+    J, M = fake_model()
+    m = task_model(J, M)
+    np.testing.assert_allclose(m.inertia @ (J @ np.linalg.solve(M, J.T)), np.eye(6), atol=1e-9)
+    np.testing.assert_allclose(m.inertia_sqrt @ m.inertia_sqrt, m.inertia, atol=1e-9)
+    assert np.abs(m.inertia - J @ M @ J.T).max() > 1.0
+
+
+def test_nullspace_torque_is_dynamically_consistent():
+    # Nᵀ τ0 produces no end-effector acceleration: J M⁻¹ Nᵀ τ0 = 0.
+    J, M = fake_model(1)
+    m = task_model(J, M)
+    tau0 = np.random.default_rng(2).normal(size=7)
+    np.testing.assert_allclose(J @ np.linalg.solve(M, m.nullspace_t @ tau0), 0.0, atol=1e-10)
+
+
+def test_damping_is_twice_root_k_m_for_a_scalar_inertia():
+    k = np.array([100.0, 500.0, 1500.0, 10.0, 20.0, 30.0])
+    d = damping_matrix(np.sqrt(3.0) * np.eye(6), k, damping_ratio=1.0)
+    np.testing.assert_allclose(d, np.diag(2 * np.sqrt(3.0 * k)))
+    np.testing.assert_allclose(damping_matrix(np.sqrt(3.0) * np.eye(6), k, 0.5), 0.5 * d)
+
+
+def test_static_torque_is_jt_k_dx_plus_bias():
+    J, M = fake_model(3)
+    m = task_model(J, M)
+    bias = np.arange(7.0)
+    k = np.array([100.0, 200, 300, 50, 50, 50])
+    dx = np.array([0.01, -0.02, 0.03, 0.0, 0.1, 0.0])
+    z6, z7 = np.zeros(6), np.zeros(7)
+    tau = impedance_torque(J, m, bias, dx, z6, z6, k, z7, z7, ImpedanceGains())
+    np.testing.assert_allclose(tau, J.T @ (k * dx) + bias, atol=1e-12)
+
+
+def simulate_point_mass(mass_kg, k_n_per_m, zeta, x0, force_n, steps=4000, dt=1e-3):
+    """A 6-DOF point 'robot' (J = [I | 0], M = diag) under the law, integrated semi-implicitly; x history."""
+    J = np.hstack([np.eye(6), np.zeros((6, 1))])
+    M = np.diag([mass_kg] * 6 + [1.0])
+    m = task_model(J, M)
+    gains = ImpedanceGains(damping_ratio=zeta, nullspace_stiffness_nm_per_rad=0.0, nullspace_damping_nms_per_rad=0.0)
+    k = np.full(6, k_n_per_m)
+    x, v, hist = np.zeros(7), np.zeros(7), []
+    x[:6] = x0
+    for _ in range(steps):
+        tau = impedance_torque(J, m, np.zeros(7), -x[:6], -v[:6], np.zeros(6), k, np.zeros(7), v, gains)
+        v = v + dt * (tau + np.r_[force_n, 0.0]) / np.diag(M)
+        x = x + dt * v
+        hist.append(x[:6].copy())
+    return np.array(hist)
+
+
+def test_point_mass_deflects_by_f_over_k_and_critical_damping_does_not_overshoot():
+    f = np.array([5.0, -10.0, 20.0, 0, 0, 0])
+    x = simulate_point_mass(2.0, 500.0, 1.0, np.zeros(6), f)
+    np.testing.assert_allclose(x[-1, :3], f[:3] / 500.0, rtol=1e-3)
+    step = simulate_point_mass(2.0, 500.0, 1.0, np.r_[0.05, 0, 0, 0, 0, 0], np.zeros(6))
+    assert step[:, 0].min() > -1e-4 * 0.05
+    under = simulate_point_mass(2.0, 500.0, 0.5, np.r_[0.05, 0, 0, 0, 0, 0], np.zeros(6))
+    # ζ = 0.5 overshoots by exp(-πζ/√(1-ζ²)) ≈ 16 %.
+    assert -under[:, 0].min() / 0.05 == pytest.approx(np.exp(-np.pi * 0.5 / np.sqrt(0.75)), rel=0.05)
+
+
+def test_clamp_torque_respects_limits():
+    limits = np.array([87.0] * 4 + [12.0] * 3)
+    tau = clamp_torque(np.array([100.0, -100, 50, 0, 13, -13, 5]), limits)
+    np.testing.assert_array_equal(tau, [87, -87, 50, 0, 12, -12, 5])
+
+
+def test_rotations_round_trip_and_double_cover():
+    rng = np.random.default_rng(4)
+    r = rng.normal(size=(50, 3))
+    r *= (rng.uniform(0, np.pi - 1e-3, 50) / np.linalg.norm(r, axis=1))[:, None]
+    q = quat_from_rotvec(r)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
+    np.testing.assert_allclose(rotvec_from_quat(q), r, atol=1e-9)
+    np.testing.assert_allclose(rotvec_from_quat(-q), r, atol=1e-9)
+    np.testing.assert_allclose(rotvec_from_quat(quat_from_rotvec([1e-9, 0, 0])), [1e-9, 0, 0], rtol=1e-9)
+    # A half turn about z then a quarter turn about x, by hand: (x, y, z, w).
+    qz = np.array([0, 0, 1.0, 0])
+    qx = np.array([np.sin(np.pi / 4), 0, 0, np.cos(np.pi / 4)])
+    np.testing.assert_allclose(quat_multiply(qx, qz), [0, -np.sin(np.pi / 4), np.cos(np.pi / 4), 0], atol=1e-12)
+    np.testing.assert_allclose(quat_multiply(q, quat_conjugate(q))[:, 3], 1.0)
+
+
+def test_orientation_error_takes_the_short_way_and_ignores_the_sign():
+    q = quat_from_rotvec([0.0, 0.0, 3.0])
+    target = quat_from_rotvec([0.0, 0.0, -3.0])
+    np.testing.assert_allclose(orientation_error(target, q), [0, 0, 2 * np.pi - 6.0], atol=1e-9)
+    np.testing.assert_allclose(orientation_error(-target, q), orientation_error(target, q), atol=1e-12)
+
+
+def test_pose_convention_round_trips_through_the_nominal_orientation():
+    q_nom = np.array([1.0, 0, 0, 0])
+    pose = np.array([[0.5, 0.1, 0.4, 0.1, -0.2, 0.3]])
+    quat = quat_from_pose(pose, q_nom)
+    np.testing.assert_allclose(pose_from_position_quat(pose[:, :3], quat, q_nom), pose, atol=1e-12)
+    np.testing.assert_allclose(pose_from_position_quat([0, 0, 0], q_nom, q_nom), np.zeros(6), atol=1e-12)
+
+
+def test_gains_refuse_negative_values():
+    with pytest.raises(ValueError, match="damping_ratio"):
+        ImpedanceGains(damping_ratio=-1.0)
