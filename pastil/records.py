@@ -255,7 +255,10 @@ class RunRecord:
         _set(self, "t_s", t_s)
         _set(self, "features", _float_array("features", self.features, (n, None)))
         _set(self, "rounds", tuple(self.rounds))
-        _set(self, "segment_names", tuple(str(s) for s in self.segment_names))
+        names = tuple(self.segment_names)
+        if not all(isinstance(s, str) for s in names):
+            raise ValueError(f"segment_names must be str names indexed by code, got {names!r}")
+        _set(self, "segment_names", names)
         for i, rnd in enumerate(self.rounds):
             if rnd.index != i:
                 raise ValueError(f"rounds[{i}] has index {rnd.index}; rounds must be in order from 0")

@@ -274,5 +274,7 @@ def test_run_record_refuses_nan_in_config_and_unnamed_codes():
     fields = {k: getattr(run, k) for k in run.__dataclass_fields__}
     with pytest.raises(ValueError, match="config must be JSON-able with finite numbers"):
         RunRecord(**{**fields, "config": {"alpha": float("nan")}})
+    with pytest.raises(ValueError, match=r"segment_names must be str names indexed by code, got \(0, 1, 2, 3\)"):
+        RunRecord(**{**fields, "segment_names": (0, 1, 2, 3)})
     with pytest.raises(ValueError, match="uses code 2, segment_names has 2"):
         RunRecord(**{**fields, "segment_names": ("none", "consistent")})
