@@ -281,10 +281,9 @@ def _replace(cfg: C, tree: Mapping[str, Any], prefix: str) -> C:
         if isinstance(sub, dict):
             if not is_group:
                 raise ValueError(f"configuration key {prefix + key!r} is a single setting, not a group")
-            if current is None:
-                changes[key] = _build(nested_type, _unraw(sub), prefix + key + ".")
-            else:
-                changes[key] = _replace(current, sub, prefix + key + ".")
+            # an optional group that is None starts from its defaults
+            start = _build(nested_type, {}, prefix + key + ".") if current is None else current
+            changes[key] = _replace(start, sub, prefix + key + ".")
         else:
             if is_group:
                 inner = current if current is not None else nested_type
@@ -296,10 +295,6 @@ def _replace(cfg: C, tree: Mapping[str, Any], prefix: str) -> C:
     if not changes:
         return cfg
     return _post_init_errors(type(cfg), prefix, lambda: dataclasses.replace(cfg, **changes))
-
-
-def _unraw(tree: Mapping[str, Any]) -> dict[str, Any]:
-    return {k: _unraw(v) if isinstance(v, dict) else v.value for k, v in tree.items()}
 
 
 def _build(cls: type[C], data: Mapping[str, Any], prefix: str) -> C:

@@ -40,6 +40,7 @@ class Run:
     rounds: int = 10
     task: Task = Task()
     learner: Learner = Learner()
+    second_oracle: Oracle | None = None
 
 
 def test_set_overrides_parse_by_field_type():
@@ -55,6 +56,7 @@ def test_set_overrides_parse_by_field_type():
     assert cfg.task.oracle.gains == (1.0, 2.0)
     assert cfg.task == Task(name="lift", line_y_m=0.05, oracle=Oracle(150.0, (1.0, 2.0)))
     assert resolve(cfg, assignments=["task.line_y_m=none"]).task.line_y_m is None
+    assert resolve(cfg, assignments=["second_oracle.max_force_n=90"]).second_oracle == Oracle(max_force_n=90.0)
 
 
 def test_toml_then_set_with_set_winning(tmp_path):
@@ -137,7 +139,8 @@ def test_bad_set_syntax_and_bad_toml(tmp_path):
 
 
 def test_json_round_trip_rebuilds_equal_config():
-    cfg = resolve(Run(), assignments=["learner.alpha=2.5", "task.oracle.gains=1,2", "task.line_y_m=0.1"])
+    cfg = resolve(Run(), assignments=["learner.alpha=2.5", "task.oracle.gains=1,2", "task.line_y_m=0.1",
+                                      "second_oracle.gains=3,4"])
     data = json.loads(json.dumps(to_dict(cfg), sort_keys=True))
     assert data["learner"]["offsets"] == [0.01, 0.02, 0.03]
     assert from_dict(Run, data) == cfg
@@ -175,4 +178,4 @@ def test_instance_template_sets_fields_of_a_subclass_held_in_a_base_annotated_fi
 def test_keys_lists_every_setting():
     assert keys(Run) == ["rounds", "task.name", "task.line_y_m", "task.oracle.max_force_n", "task.oracle.gains",
                          "learner.alpha", "learner.beta", "learner.n_features", "learner.learn_stiffness",
-                         "learner.offsets"]
+                         "learner.offsets", "second_oracle.max_force_n", "second_oracle.gains"]
