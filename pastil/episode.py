@@ -27,7 +27,7 @@ from pastil.sim.world import World
 
 #: Refresh M, Λ, Λ^½ and Nᵀ every this many control steps (J, bias and state are read every step); see
 #: docs/reproduction-notes.md for the measured effect.
-DYNAMICS_EVERY = 1
+DYNAMICS_EVERY = 10
 
 
 @dataclass(frozen=True)
@@ -162,7 +162,8 @@ def execute(
     stiffness6[:, 3:] = rotational_stiffness_nm_per_rad
     tau_limit = panda.TORQUE_LIMITS_NM
     speed_limit = panda.VELOCITY_LIMITS_RAD_S * limits.joint_speed_ratio
-    max_saturated_steps = int(round(limits.saturation_s / dt))
+    inv_speed_limit = 1.0 / panda.VELOCITY_LIMITS_RAD_S
+    max_saturated_steps = limits.saturation_s / dt
     tracked = dict(tracked_bodies or {})
 
     n_log = (n_steps + log_every - 1) // log_every
@@ -188,9 +189,10 @@ def execute(
             model = task_model(state.jacobian, state.mass_matrix)
         dq = state.dq
         speed = np.abs(dq)
-        if not np.all(np.isfinite(dq)) or not np.all(np.isfinite(state.q)):
-            raise UnstableSimulationError("non-finite joint state", t_s)
-        if np.any(speed > speed_limit):
+        # One comparison catches both NaN and overspeed; the reason is worked out only when it fails.
+        if not (speed <= speed_limit).all():
+            if not np.all(np.isfinite(dq)):
+                raise UnstableSimulationError("non-finite joint velocity", t_s)
             j = int(np.argmax(speed / speed_limit))
             raise UnstableSimulationError(
                 f"joint {j + 1} speed {speed[j]:.2f} rad/s beyond {speed_limit[j]:.2f} rad/s", t_s)
@@ -202,6 +204,8 @@ def execute(
         )
         tau = clamp_torque(tau_raw, tau_limit)
         ratio = np.abs(tau_raw / tau_limit).max()
+        if not ratio < np.inf:
+            raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
         if ratio >= 1.0:
             saturated_steps += 1
             if saturated_steps > max_saturated_steps:
@@ -210,7 +214,7 @@ def execute(
         else:
             saturated_steps = 0
         max_tau_ratio = max(max_tau_ratio, min(ratio, 1.0))
-        max_speed_ratio = max(max_speed_ratio, (speed / panda.VELOCITY_LIMITS_RAD_S).max())
+        max_speed_ratio = max(max_speed_ratio, (speed * inv_speed_limit).max())
         if force_fn is not None:
             force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
             if force.shape != (3,) or not np.all(np.isfinite(force)):

@@ -93,3 +93,14 @@ def test_same_commands_give_bit_identical_episodes():
                                    force_fn=lambda t, p, v: np.array([0.0, 10.0 * np.sin(20 * t), 0.0])))
     np.testing.assert_array_equal(records[0].pose, records[1].pose)
     np.testing.assert_array_equal(records[0].torque_nm, records[1].torque_nm)
+
+
+def test_refreshing_the_dynamics_every_ten_steps_changes_tracking_by_micrometres():
+    poses = []
+    for every in (1, 10):
+        w, x0 = task_world()
+        s = np.linspace(0.0, 1.0, 2000)[:, None]
+        ref = hold(x0, 2000) + np.hstack([0.1 * np.sin(np.pi * s) ** 2, 0.1 * np.sin(2 * np.pi * s), np.zeros((2000, 4))])
+        with w:
+            poses.append(execute(w, ref, np.full((2000, 3), 500.0), q_nominal=Q_NOM, dynamics_every=every).pose)
+    assert np.abs(poses[0] - poses[1]).max() < 5e-5  # measured 1.2e-5 m / 2.3e-5 rad on a 0.2 m motion

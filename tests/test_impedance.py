@@ -113,6 +113,16 @@ def test_orientation_error_takes_the_short_way_and_ignores_the_sign():
     np.testing.assert_allclose(orientation_error(-target, q), orientation_error(target, q), atol=1e-12)
 
 
+def test_single_and_batched_orientation_errors_agree():
+    rng = np.random.default_rng(5)
+    a = quat_from_rotvec(rng.normal(size=(40, 3)))
+    b = quat_from_rotvec(rng.normal(size=(40, 3))) * np.sign(rng.normal(size=(40, 1)))
+    batched = orientation_error(a, b)
+    single = np.array([orientation_error(x, y) for x, y in zip(a, b)])
+    np.testing.assert_allclose(single, batched, atol=1e-12)
+    assert np.linalg.norm(batched, axis=1).max() <= np.pi + 1e-12
+
+
 def test_pose_convention_round_trips_through_the_nominal_orientation():
     q_nom = np.array([1.0, 0, 0, 0])
     pose = np.array([[0.5, 0.1, 0.4, 0.1, -0.2, 0.3]])

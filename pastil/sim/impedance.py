@@ -124,4 +124,4 @@ def impedance_torque(
 
 def clamp_torque(tau: np.ndarray, limits_nm: np.ndarray) -> np.ndarray:
     """Clip torques to ± ``limits_nm`` (the Panda's 87/12 N·m; PyBullet enforces none)."""
-    return np.clip(tau, -limits_nm, limits_nm)
+    return np.minimum(np.maximum(tau, -limits_nm), limits_nm)

@@ -9,6 +9,8 @@ fixed nominal orientation ``q_nominal``: ``q = quat_from_rotvec(xi[3:]) * q_nomi
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
@@ -96,9 +98,25 @@ def orientation_error(q_target, q) -> np.ndarray:
     """World-frame rotation vector taking orientation ``q`` to ``q_target`` (shortest way), shape ``(..., 3)``.
 
     This is the rotational part of the pose error ``Delta x_de`` of thesis eq. 2.2: ``q_target * conj(q)``,
-    with the double-cover sign flip so that the error never exceeds pi.
+    with the double-cover sign flip so that the error never exceeds pi. A single pair (shape (4,)) takes a
+    float path: the control loop calls this every step, where a dozen tiny numpy calls cost more than the physics.
     """
+    if np.ndim(q_target) == 1 and np.ndim(q) == 1:
+        return _orientation_error_one(*map(float, q_target), *map(float, q))
     return rotvec_from_quat(quat_multiply(q_target, quat_conjugate(q)))
+
+
+def _orientation_error_one(ax, ay, az, aw, bx, by, bz, bw) -> np.ndarray:
+    # e = a * conj(b), written out.
+    ex = -aw * bx + ax * bw - ay * bz + az * by
+    ey = -aw * by + ax * bz + ay * bw - az * bx
+    ez = -aw * bz - ax * by + ay * bx + az * bw
+    ew = aw * bw + ax * bx + ay * by + az * bz
+    if ew < 0.0:
+        ex, ey, ez, ew = -ex, -ey, -ez, -ew
+    s = math.sqrt(ex * ex + ey * ey + ez * ez)
+    scale = 2.0 * math.atan2(s, ew) / s if s > 1e-9 else 2.0 / max(ew, 1e-12)
+    return np.array((ex * scale, ey * scale, ez * scale))
 
 
 def pose_from_position_quat(position, quat, q_nominal) -> np.ndarray:

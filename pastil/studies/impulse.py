@@ -1,0 +1,64 @@
+"""Appendix B.1.2, Fig. B.2: one correction of 500 N along X for 0.05 s; ξ_corr − ξ_nc for all six DOFs.
+
+The impulse (25 N·s) drives the arm well beyond the Panda's joint velocity limits (a real arm would stop with a
+reflex), so this study checks only for divergence (10x the limits) and records the peak joint speed it reached.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pastil.episode import SafetyLimits, execute
+from pastil.provenance import atomic_h5, stamp
+from pastil.sim import panda
+from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, reference_trajectory, start_world, stiffness
+
+SCHEMA_VERSION = 1
+FORCE_N = np.array([500.0, 0.0, 0.0])
+START_S = 1.5
+DURATION_S = 0.05
+#: Divergence only: the impulse itself exceeds the Panda's limits.
+LIMITS = SafetyLimits(joint_speed_ratio=10.0, saturation_s=1.0)
+
+
+def impulse_force(t_s: float, ee_pos, ee_vel) -> np.ndarray:
+    """500 N along world X during [START_S, START_S + DURATION_S), else zero."""
+    return FORCE_N if START_S <= t_s < START_S + DURATION_S else np.zeros(3)
+
+
+def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarray]:
+    """The trajectory without and with the impulse, each in a freshly built world."""
+    ref = reference_trajectory(n_steps)
+    records = {}
+    for name, fn in (("nc", None), ("corr", impulse_force)):
+        with start_world(ref[0, :3], gui) as world:
+            records[name] = execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW,
+                                    force_fn=fn, limits=LIMITS)
+    nc, corr = records["nc"], records["corr"]
+    return {
+        "t_s": nc.t_s,
+        "reference": nc.reference,
+        "xi_nc": nc.pose,
+        "xi_corr": corr.pose,
+        "difference": corr.pose - nc.pose,
+        "force_n": corr.force_n,
+        "max_joint_speed_ratio": np.float64(corr.max_joint_speed_ratio),
+    }
+
+
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
+    """Write ``<out_dir>/impulse.h5`` and Fig. B.2; return the paths."""
+    from analysis.controller import fig_B_2
+
+    data = simulate(n_steps=n_steps, gui=gui)
+    path = Path(out_dir) / "impulse.h5"
+    config = {"study": "impulse", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
+              "force_n": FORCE_N.tolist(), "start_s": START_S, "duration_s": DURATION_S,
+              "joint_speed_ratio_limit": LIMITS.joint_speed_ratio}
+    with atomic_h5(path, force=force) as f:
+        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
+        for name, value in data.items():
+            f.create_dataset(name, data=value)
+    return [path, *fig_B_2(path, Path(out_dir) / "figures")]

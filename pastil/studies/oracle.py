@@ -1,0 +1,68 @@
+"""Appendix B.2, Fig. B.3: a PD oracle that keeps correcting toward [0.6, 0, 0.45] m; ξ_ref, ξ_nc and ξ_corr."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pastil.episode import execute
+from pastil.provenance import atomic_h5, stamp
+from pastil.sim import panda
+from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, reference_trajectory, start_world, stiffness
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class PointOracle:
+    """A PD 'human' pulling the end effector toward ``target_m``: f = kp (target − x) − kd ẋ, |f| ≤ max_force_n."""
+
+    target_m: tuple = (0.6, 0.0, 0.45)
+    kp_n_per_m: float = 300.0
+    kd_ns_per_m: float = 30.0
+    max_force_n: float = 100.0
+
+    def __call__(self, t_s: float, ee_pos: np.ndarray, ee_vel: np.ndarray) -> np.ndarray:
+        f = self.kp_n_per_m * (np.asarray(self.target_m) - ee_pos) - self.kd_ns_per_m * ee_vel
+        norm = np.linalg.norm(f)
+        return f if norm <= self.max_force_n else f * (self.max_force_n / norm)
+
+
+def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle = PointOracle()) -> dict:
+    """The trajectory without and with the oracle, each in a freshly built world."""
+    ref = reference_trajectory(n_steps)
+    records = {}
+    for name, fn in (("nc", None), ("corr", oracle)):
+        with start_world(ref[0, :3], gui) as world:
+            records[name] = execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW, force_fn=fn)
+    target = np.asarray(oracle.target_m)
+    nc, corr = records["nc"], records["corr"]
+    return {
+        "t_s": nc.t_s,
+        "xi_ref": nc.reference,
+        "xi_nc": nc.pose,
+        "xi_corr": corr.pose,
+        "force_n": corr.force_n,
+        "target_m": target,
+        "distance_nc_m": np.linalg.norm(nc.pose[:, :3] - target, axis=1),
+        "distance_corr_m": np.linalg.norm(corr.pose[:, :3] - target, axis=1),
+    }
+
+
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
+    """Write ``<out_dir>/oracle.h5`` and Fig. B.3; return the paths."""
+    from analysis.controller import fig_B_3
+
+    oracle = PointOracle()
+    data = simulate(n_steps=n_steps, gui=gui, oracle=oracle)
+    path = Path(out_dir) / "oracle.h5"
+    config = {"study": "oracle", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
+              "oracle": {"target_m": list(oracle.target_m), "kp_n_per_m": oracle.kp_n_per_m,
+                         "kd_ns_per_m": oracle.kd_ns_per_m, "max_force_n": oracle.max_force_n}}
+    with atomic_h5(path, force=force) as f:
+        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
+        for name, value in data.items():
+            f.create_dataset(name, data=value)
+    return [path, *fig_B_3(path, Path(out_dir) / "figures")]

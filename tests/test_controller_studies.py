@@ -1,0 +1,74 @@
+"""Controller studies: determinism on reduced sizes, input validation, the command line's error handling."""
+
+import h5py
+import numpy as np
+import pytest
+
+from pastil.cli import main
+from pastil.episode import execute
+from pastil.sim import panda
+from pastil.studies import impulse, interaction_forces, repeatability
+from pastil.sim.world import World
+
+
+def arrays(path):
+    with h5py.File(path, "r") as f:
+        return {name: f[name][()] for name in f}
+
+
+def test_two_runs_of_a_study_give_bit_identical_arrays(tmp_path):
+    first = impulse.run(tmp_path / "a", n_steps=1800)
+    second = impulse.run(tmp_path / "b", n_steps=1800)
+    a, b = arrays(first[0]), arrays(second[0])
+    assert set(a) == set(b) and "difference" in a
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+    assert np.abs(a["difference"][:, 0]).max() > 0.01  # the impulse did move the arm
+    assert all(p.exists() for p in first)
+
+
+def test_interaction_forces_file_holds_one_entry_per_trial(tmp_path):
+    paths = interaction_forces.run(tmp_path, forces_n=[5.0, 20.0], stiffness_n_per_m=[500.0], hold_s=1.5)
+    d = arrays(paths[0])
+    assert d["force_n"].shape == d["stiffness_n_per_m"].shape == d["pose"].shape == d["max_deviation_m"].shape == (4,)
+    # A slowly rising push on a critically damped spring barely overshoots F/K.
+    np.testing.assert_allclose(d["max_deviation_m"], d["force_n"] / d["stiffness_n_per_m"], rtol=0.1)
+
+
+def test_repeatability_runs_in_a_row_vary_far_less_than_the_motion(tmp_path):
+    d = repeatability.simulate(repetitions=3, n_steps=2000)
+    assert d["pose"].shape[0] == 3
+    np.testing.assert_array_equal(d["rebuilt_max_abs_difference"], 0.0)
+    assert np.sqrt(d["variance"][:, :3].max()) < 1e-2 * np.ptp(d["reference"][:, :3], axis=0).max()
+
+
+@pytest.fixture
+def world():
+    with World() as w:
+        yield w
+
+
+@pytest.mark.parametrize("value", [5.0, 1600.0, np.nan])
+def test_stiffness_outside_the_bounds_is_refused(world, value):
+    k = np.full((10, 3), 500.0)
+    k[3, 1] = value
+    with pytest.raises(ValueError, match=r"stiffness_n_per_m: expected values in \[10, 1500\]"):
+        execute(world, np.zeros((10, 6)), k, q_nominal=panda.GRIPPER_DOWN_XYZW)
+
+
+def test_nan_or_wrong_shape_target_is_refused(world):
+    ref = np.zeros((10, 6))
+    ref[2, 0] = np.nan
+    with pytest.raises(ValueError, match=r"reference_pose: expected finite values of shape \(T, 6\)"):
+        execute(world, ref, np.full((10, 3), 500.0), q_nominal=panda.GRIPPER_DOWN_XYZW)
+    with pytest.raises(ValueError, match=r"reference_pose: expected an array of shape \(T, 6\), got shape \(10, 3\)"):
+        execute(world, np.zeros((10, 3)), np.full((10, 3), 500.0), q_nominal=panda.GRIPPER_DOWN_XYZW)
+    with pytest.raises(ValueError, match=r"stiffness_n_per_m: expected shape \(10, 3\)"):
+        execute(world, np.zeros((10, 6)), np.full((9, 3), 500.0), q_nominal=panda.GRIPPER_DOWN_XYZW)
+
+
+def test_unknown_study_is_one_line_and_writes_nothing(tmp_path, capsys):
+    assert main(["study", "nosuch", "--out", str(tmp_path / "out")]) != 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown study 'nosuch'" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
