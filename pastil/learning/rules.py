@@ -132,14 +132,22 @@ def apply_table(
     dP : array, shape (T, D)
         Intended position update, metres.
     """
-    dK = np.zeros_like(errors.E_a)
-    dP = np.zeros_like(errors.E_a)
-    prev_in = {}
-    for rule in table:
-        if rule.previous not in prev_in:
-            prev_in[rule.previous] = np.isin(previous, [int(s) for s in rule.previous])
-        mask = prev_in[rule.previous] & (current == rule.current)
-        if mask.any():
-            dK[mask] = rule.dK(errors, rates)[mask]
-            dP[mask] = rule.dP(errors, rates)[mask]
-    return dK, dP
+    lookup = np.full((len(Segment), len(Segment)), -1)
+    for i, rule in enumerate(table):
+        lookup[[int(p) for p in rule.previous], int(rule.current)] = i
+    which = lookup[previous, current].ravel()
+    if np.any(which < 0):
+        raise ValueError("expected a rule for every (previous, current) segment pair, found a pair without one")
+    # Group the samples by rule and evaluate each formula on its own samples only.
+    order = np.argsort(which, kind="stable")
+    bounds = np.searchsorted(which[order], np.arange(len(table) + 1))
+    flat = Errors(*(np.ravel(a) for a in (errors.E_a, errors.E_r, errors.offset, errors.lambda_seg)))
+    dK = np.zeros(which.size)
+    dP = np.zeros(which.size)
+    for i, rule in enumerate(table):
+        idx = order[bounds[i] : bounds[i + 1]]
+        if idx.size:
+            sub = Errors(flat.E_a[idx], flat.E_r[idx], flat.offset[idx], flat.lambda_seg[idx])
+            dK[idx] = rule.dK(sub, rates)
+            dP[idx] = rule.dP(sub, rates)
+    return dK.reshape(errors.E_a.shape), dP.reshape(errors.E_a.shape)

@@ -178,12 +178,12 @@ class Policy:
         dw_p : array, shape (n_features, 6)
         """
         phi = self.features(t_s)
-        mass = phi.sum(axis=0)[:, None]
-        dw_k = (phi.T @ dK[:, : stiffness.N_TRANSLATIONAL]) / mass
+        n_k = stiffness.N_TRANSLATIONAL
+        # One product for both (each BLAS call on a busy machine costs thread wake-ups).
+        both = (phi.T @ np.concatenate([dK[:, :n_k], dP], axis=1)) / phi.sum(axis=0)[:, None]
         scale = dmp.forcing_scale(self.y0, self.goal, self.config.forcing, self.config.alpha_z)
         inv = np.divide(1.0, scale, out=np.zeros_like(scale), where=scale != 0.0)
-        dw_p = (phi.T @ dP) / mass * inv
-        return dw_k, dw_p
+        return both[:, :n_k], both[:, n_k:] * inv
 
     def position_weights_for(self, t_s: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """DMP weights (n_features, 6) that make this policy's DMPs (same start and goal) reproduce ``xi`` (T, 6)."""
