@@ -37,6 +37,47 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Progress:
+    """A progress line on stderr: redrawn in place on a terminal, one line per round otherwise."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, stage: str, round_index: int, rounds: int) -> None:
+        if not self.tty and stage != "nc":
+            return
+        done = round_index / rounds
+        bar = "#" * int(20 * done) + "-" * (20 - int(20 * done))
+        text = f"{self.label} [{bar}] round {min(round_index + 1, rounds)}/{rounds} {stage}"
+        print(("\r" + text.ljust(78)) if self.tty else text, end="" if self.tty else "\n", file=sys.stderr,
+              flush=True)
+
+    def close(self) -> None:
+        if self.tty:
+            print(file=sys.stderr)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pastil.run import run_to_file
+
+    progress = _Progress(f"{args.task} {args.learner} seed {args.seed}")
+    try:
+        path, record = run_to_file(
+            args.task, args.learner, seed=args.seed, out_dir=args.out, variant=args.variant, rounds=args.rounds,
+            toml_path=args.config, assignments=args.set, force=args.force, progress=progress, gui=args.gui,
+        )
+    finally:
+        progress.close()
+    for rnd in record.rounds:
+        print(f"round {rnd.index:3d}  cost {rnd.cost['total']:.4f}")
+    print(f"final      cost {record.final.cost['total']:.4f}")
+    for name, ev in record.evaluations.items():
+        print(f"{name:<10} cost {ev.cost['total']:.4f}")
+    print(f"wrote {path}")
+    return 0
+
+
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from pastil.dataset import summary
 
@@ -70,6 +111,24 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     study.add_argument("--force", action="store_true", help="overwrite existing files")
     study.set_defaults(func=_cmd_study)
+
+    from pastil.learning import LEARNERS
+    from pastil.run import VARIANTS
+    from pastil.tasks import TASKS
+
+    run = sub.add_parser("run", help="learn a task from oracle corrections (Algorithm 1); writes one HDF5 file")
+    run.add_argument("task", help=f"one of: {', '.join(TASKS)}")
+    run.add_argument("--learner", default="ha-pastil", help=f"one of: {', '.join(LEARNERS)} (default ha-pastil)")
+    run.add_argument("--seed", type=int, default=0, help="seed of the run's random generator (>= 0)")
+    run.add_argument("--rounds", type=int, help="correction rounds (default: 10 for push and lift, 15 for reuse)")
+    run.add_argument("--variant", default="default", help=f"one of: {', '.join(VARIANTS)}")
+    run.add_argument("--config", type=Path, help="a TOML file of configuration overrides")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override one setting, e.g. learner.alpha=2000 or task.oracle.max_force_n=100")
+    run.add_argument("--out", type=Path, default=DEFAULT_OUT / "runs", help="output folder")
+    run.add_argument("--force", action="store_true", help="overwrite an existing run file")
+    run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
+    run.set_defaults(func=_cmd_run)
 
     bench = sub.add_parser("bench", help="measure speed as ratios within one run")
     bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")

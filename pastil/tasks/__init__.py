@@ -1,0 +1,26 @@
+"""The thesis's tasks, registered by name: ``push`` (4.3), ``lift`` (4.4), ``reuse`` (4.5)."""
+
+from __future__ import annotations
+
+from pastil.tasks.base import Scene, Task
+from pastil.tasks.lift import LiftConfig, LiftTask
+from pastil.tasks.push import PushConfig, PushTask
+from pastil.tasks.reuse import ReuseConfig, ReuseTask
+
+#: Task name -> (task class, its configuration dataclass).
+TASKS = {
+    "push": (PushTask, PushConfig),
+    "lift": (LiftTask, LiftConfig),
+    "reuse": (ReuseTask, ReuseConfig),
+}
+
+
+def make_task(name: str, config=None) -> Task:
+    """The task called ``name``, with its default configuration unless one is given."""
+    if name not in TASKS:
+        raise ValueError(f"unknown task {name!r}; expected one of: {', '.join(TASKS)}")
+    cls, config_cls = TASKS[name]
+    return cls(config if config is not None else config_cls())
+
+
+__all__ = ["TASKS", "make_task", "Scene", "Task", "LiftConfig", "PushConfig", "ReuseConfig"]

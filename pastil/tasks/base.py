@@ -1,0 +1,150 @@
+"""What a task is: a scene built into a fresh world, an initial demonstration, an oracle, events and a cost.
+
+A task never steps the simulation itself: :func:`pastil.episode.execute` does, calling the scene's ``on_step``
+after every control step so the task can change a mass or note that a contact began.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from pastil.sim.rotations import quat_from_rotvec, quat_multiply
+
+#: A correction force on the end effector: (t_s, position_m (3,), velocity_m_per_s (3,)) -> force_n (3,).
+Oracle = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+#: Forward tilt of the gripper from straight down, rad (about world Y). Straight down, the thesis's poses at
+#: X = 0.7-0.75 m, Z = 0.5 m are 4 cm beyond the Panda's reach (the wrist sits 0.21 m above the grasp point);
+#: tilted 0.4 rad forward, every start and end pose of the three tasks is reached exactly.
+GRIPPER_TILT_RAD = 0.4
+
+#: Orientation every task holds (xyzw): the gripper pointing down and tilted forward by ``GRIPPER_TILT_RAD``,
+#: fingers opening along world X, so the hand's narrow side faces the boxes it pushes along Y:
+#: Ry(-tilt) Rz(pi/2) Rx(pi).
+Q_GRIPPER_DOWN = tuple(quat_multiply(quat_from_rotvec([0.0, -GRIPPER_TILT_RAD, 0.0]),
+                                     [np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0]))
+
+
+#: A ready posture of the Panda (rad) that seeds the inverse kinematics of every start configuration.
+REST_Q = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+
+
+def place_end_effector(world, position_m, quat_xyzw) -> np.ndarray:
+    """Put the arm, at rest, in the joint configuration whose end effector is at the given pose; return it."""
+    q = world.inverse_kinematics(np.asarray(position_m, float), np.asarray(quat_xyzw, float), np.asarray(REST_Q))
+    world.reset_arm(q)
+    return q
+
+
+@dataclass
+class Scene:
+    """The bodies of one episode and the events seen while it ran.
+
+    Attributes
+    ----------
+    bodies : dict of str to int
+        Body ids whose positions the episode logs (name -> id).
+    events : list of (str, float)
+        ``(name, time_s)`` in the order they happened.
+    on_step : callable
+        ``on_step(k, t_s, world)``, called after each control step.
+    """
+
+    bodies: dict[str, int]
+    on_step: Callable[[int, float, Any], None]
+    events: list[tuple[str, float]] = field(default_factory=list)
+
+
+class ContactWatcher:
+    """Notes when contact between the robot and a body begins and ends (``contact_start``/``contact_end``)."""
+
+    def __init__(self, body: int, events: list[tuple[str, float]], every_steps: int = 10):
+        self.body = body
+        self.events = events
+        self.every_steps = every_steps
+        self.touching = False
+
+    def __call__(self, k: int, t_s: float, world) -> None:
+        if k % self.every_steps:
+            return
+        touching = world.in_contact(world.robot, self.body)
+        if touching != self.touching:
+            self.events.append(("contact_start" if touching else "contact_end", t_s))
+            self.touching = touching
+
+
+class Task(Protocol):
+    """The protocol every registered task follows (see :mod:`pastil.tasks.push` for the smallest example)."""
+
+    name: str
+    config: Any
+
+    def demonstration(self, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
+        """The initial demonstration: times (T,) from 0 at ``rate_hz`` and poses (T, 6)."""
+
+    def draw(self, rng: np.random.Generator) -> dict[str, float]:
+        """The random quantities of one round (drawn once, used by both executions of the round)."""
+
+    def build(self, world, draws: dict[str, float]) -> Scene:
+        """Add the task's bodies to a fresh world and put the arm at its start configuration."""
+
+    def oracle(self, round_index: int) -> Oracle:
+        """The teacher's correction force for a round."""
+
+    def cost(self, t_s: np.ndarray, pose: np.ndarray, stiffness: np.ndarray,
+             bodies: dict[str, np.ndarray]) -> dict[str, float]:
+        """Cost components of one execution, by name, and their weighted ``total``."""
+
+
+def first_time_below(t_s: np.ndarray, z_m: np.ndarray, level_m: float) -> float | None:
+    """First time at which ``z_m`` is below ``level_m``, or None if it never is."""
+    below = np.flatnonzero(z_m < level_m)
+    return float(t_s[below[0]]) if below.size else None
+
+
+def stiffness_cost(stiffness: np.ndarray, max_stiffness_n_per_m: float = 1500.0) -> float:
+    """c_s: the mean of the X, Y and Z stiffness over the episode, divided by the maximum (4.3.3)."""
+    return float(np.mean(stiffness[:, :3]) / max_stiffness_n_per_m)
+
+
+def weighted_total(components: dict[str, float], weights: dict[str, float]) -> float:
+    """Eqs. 4.1 and 4.3: the weighted mean of the named components."""
+    return sum(weights[k] * components[k] for k in weights) / sum(weights.values())
+
+
+def push_cost(t_s: np.ndarray, box_m: np.ndarray, stiffness: np.ndarray, *, edge_y_m: float,
+              weights: tuple[float, float, float] = (2.0, 1.0, 1.0), fall_level_m: float = 0.15,
+              t_min_s: float = 2.0, t_max_s: float = 5.2, penalty: float = 0.0) -> dict[str, float]:
+    """Cost of a Push-type execution, eqs. 4.1-4.2, plus the Policy Reuse Push penalty (4.5.2).
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (N,)
+    box_m : ndarray, shape (N, 3)
+        The box's centre over the episode.
+    stiffness : ndarray, shape (N, 3)
+        Translational stiffness used, N/m.
+    edge_y_m : float
+        Y of the table edge the box must go over.
+    penalty : float
+        Added to the weighted total when the box never fell below ``fall_level_m`` (0 for Push, 0.5 for Reuse).
+
+    Returns
+    -------
+    dict
+        ``c_y`` (distance of the final box centre from the edge / 1 m), ``c_t`` ((t - t_min)/(t_max - t_min),
+        clipped to [0, 1]; 1 when the box never falls), ``c_s``, ``penalty`` and ``total``.
+    """
+    t_fall = first_time_below(t_s, box_m[:, 2], fall_level_m)
+    fell = t_fall is not None
+    c = {
+        "c_y": float(abs(box_m[-1, 1] - edge_y_m) / 1.0),
+        "c_t": float(np.clip(((t_fall if fell else t_max_s) - t_min_s) / (t_max_s - t_min_s), 0.0, 1.0)),
+        "c_s": stiffness_cost(stiffness),
+    }
+    c["penalty"] = 0.0 if fell else float(penalty)
+    c["total"] = weighted_total(c, dict(zip(("c_y", "c_t", "c_s"), weights))) + c["penalty"]
+    return c
