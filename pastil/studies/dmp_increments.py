@@ -1,0 +1,88 @@
+"""Appendix A, Figs. A.1-A.5: what a direct increment of the DMP weights does to the rolled-out trajectory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pastil.policy import Policy, PolicyConfig, circle_arc
+from pastil.provenance import atomic_h5, stamp
+
+SCHEMA_VERSION = 1
+#: The intended update: a Gaussian bump of 2 cm at mid-motion, 0.4 s wide, on x, y and z.
+BUMP_M, BUMP_CENTRE_S, BUMP_WIDTH_S = 0.02, 2.6, 0.4
+RATE_HZ = 100.0
+
+
+def _simple_demo() -> tuple[np.ndarray, np.ndarray]:
+    t, arc = circle_arc(rate_hz=RATE_HZ)
+    s = t / 5.2
+    xi = np.zeros_like(arc)
+    xi[:, 0] = 0.2 * s**3 * (10 - 15 * s + 6 * s * s)  # minimum-jerk 20 cm along x
+    return t, xi
+
+
+def increment_case(
+    t_s: np.ndarray, demo: np.ndarray, config: PolicyConfig, *, thesis_increment: bool = False
+) -> dict[str, np.ndarray]:
+    """Fit, add the weight increment of the bump (Algorithm 1), roll out before and after; arrays per name.
+
+    ``thesis_increment`` (pydmps mode only) adds the same increment to every DOF's weights, as the thesis did with
+    pydmps, scaled so that the average moving DOF gets the intended update; each DOF then moves in proportion to
+    its g - y0 (and a DOF with g = y0 not at all).
+    """
+    policy = Policy.from_demonstration(t_s, demo, config=config)
+    dP = np.zeros_like(demo)
+    dP[:, :3] = (BUMP_M * np.exp(-0.5 * ((t_s - BUMP_CENTRE_S) / BUMP_WIDTH_S) ** 2))[:, None]
+    dw_k, dw_p = policy.increments(t_s, np.zeros_like(dP), dP)
+    if thesis_increment:
+        scale = (policy.goal - policy.y0) / (config.alpha_z**2 / 4.0)
+        dw_p = np.repeat(dw_p[:, :1] * scale[0], 6, axis=1) / np.mean(np.abs(scale[scale != 0.0]))
+    moved = policy.updated(_Increment(dw_p, dw_k))
+    before, after = policy.rollout(t_s), moved.rollout(t_s)
+    return {
+        "t_s": t_s, "demo": demo, "before": before, "after": after, "difference": after - before,
+        "intended_dP": dP, "attractor_shift": moved.attractor(t_s) - policy.attractor(t_s),
+        "w_p": policy.w_p, "dw_p": dw_p, "gate": policy.gate(t_s),
+    }
+
+
+class _Increment:
+    def __init__(self, dw_p: np.ndarray, dw_k: np.ndarray) -> None:
+        self.dw_p, self.dw_k = dw_p, dw_k
+
+
+def compute() -> dict[str, dict[str, np.ndarray]]:
+    """The simple and the realistic case, plus the realistic one under pydmps scaling for comparison."""
+    config = PolicyConfig()
+    t, arc = circle_arc(start_angle_rad=0.0, rate_hz=RATE_HZ)  # x and y both move, z constant
+    return {
+        "simple": increment_case(*_simple_demo(), config),
+        "realistic": increment_case(t, arc, config),
+        "realistic_pydmps": increment_case(t, arc, PolicyConfig(forcing="pydmps"), thesis_increment=True),
+    }
+
+
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
+    """Write ``<out_dir>/dmp-increments.h5`` and Figs. A.1-A.5; return the paths (the study draws no randomness)."""
+    from analysis import dmp as figures
+
+    import dataclasses
+
+    path = Path(out_dir) / "dmp-increments.h5"
+    config = {
+        "study": "dmp-increments", "seed": seed, "rate_hz": RATE_HZ,
+        "bump": {"height_m": BUMP_M, "centre_s": BUMP_CENTRE_S, "width_s": BUMP_WIDTH_S},
+        "policy": dataclasses.asdict(PolicyConfig()),
+    }
+    data = compute()
+    with atomic_h5(path, force=force) as f:
+        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
+        for group, arrays in data.items():
+            g = f.create_group(group)
+            for name, value in arrays.items():
+                g.create_dataset(name, data=value)
+    out = Path(out_dir) / "figures"
+    return [path, *(p for fig in (figures.fig_A_1, figures.fig_A_2, figures.fig_A_3, figures.fig_A_4, figures.fig_A_5)
+                    for p in fig(path, out))]
