@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -39,18 +41,13 @@ def increment_case(
     if thesis_increment:
         scale = (policy.goal - policy.y0) / (config.alpha_z**2 / 4.0)
         dw_p = np.repeat(dw_p[:, :1] * scale[0], 6, axis=1) / np.mean(np.abs(scale[scale != 0.0]))
-    moved = policy.updated(_Increment(dw_p, dw_k))
+    moved = policy.updated(SimpleNamespace(dw_p=dw_p, dw_k=dw_k))
     before, after = policy.rollout(t_s), moved.rollout(t_s)
     return {
         "t_s": t_s, "demo": demo, "before": before, "after": after, "difference": after - before,
         "intended_dP": dP, "attractor_shift": moved.attractor(t_s) - policy.attractor(t_s),
         "w_p": policy.w_p, "dw_p": dw_p, "gate": policy.gate(t_s),
     }
-
-
-class _Increment:
-    def __init__(self, dw_p: np.ndarray, dw_k: np.ndarray) -> None:
-        self.dw_p, self.dw_k = dw_p, dw_k
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:
@@ -67,8 +64,6 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
     """Write ``<out_dir>/dmp-increments.h5`` and Figs. A.1-A.5; return the paths (the study draws no randomness)."""
     from analysis import dmp as figures
-
-    import dataclasses
 
     path = Path(out_dir) / "dmp-increments.h5"
     config = {
