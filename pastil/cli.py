@@ -113,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     study.set_defaults(func=_cmd_study)
 
     from pastil.learning import LEARNERS
-    from pastil.run import VARIANTS
+    from pastil.variants import VARIANTS
     from pastil.tasks import TASKS
 
     run = sub.add_parser("run", help="learn a task from oracle corrections (Algorithm 1); writes one HDF5 file")

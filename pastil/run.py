@@ -20,13 +20,14 @@ import numpy as np
 from pastil import config as cfgmod
 from pastil.dataset import write_run
 from pastil.episode import execute
-from pastil.errors import OutputExistsError, PastilError
+from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
 from pastil.learning import SEGMENT_NAMES, make_learner, learner_config
 from pastil.policy import Policy, PolicyConfig
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.sim.world import World
 from pastil.tasks import TASKS, make_task
 from pastil.tasks.base import Q_GRIPPER_DOWN
+from pastil.variants import DEFAULT_ROUNDS, VARIANTS
 
 
 @dataclass(frozen=True)
@@ -67,18 +68,6 @@ class RunConfig:
             raise ValueError(f"log_every must be >= 1, got {self.log_every}")
 
 
-#: Default number of rounds per task (Push and Lift converge within about 5 in the thesis; Reuse needs 15).
-DEFAULT_ROUNDS = {"push": 10, "lift": 10, "reuse": 15}
-
-#: The ablations of section 5.3.3 as configuration overrides applied before the user's.
-VARIANTS: dict[str, dict[str, Any]] = {
-    "default": {},
-    "high-initial-stiffness": {"policy.initial_stiffness_n_per_m": 1000.0},
-    "no-stiffness-learning": {"policy.initial_stiffness_n_per_m": 100.0, "policy.learn_stiffness": False},
-    "constant-stiffness-eval": {"constant_stiffness_evaluations_n_per_m": (50.0, 1500.0)},
-}
-
-
 def resolve_config(task: str, learner: str, variant: str = "default", *, toml_path=None,
                    assignments=(), rounds: int | None = None) -> RunConfig:
     """The run configuration: defaults of the task and learner, then the variant, the TOML file, ``--set``."""
@@ -97,23 +86,33 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, toml_pa
 
 @dataclass(frozen=True)
 class Execution:
-    """One logged execution of a task: pose, stiffness, oracle force, tracked bodies, events."""
+    """One logged execution of a task: pose, stiffness, oracle force, torques, tracked bodies, events."""
 
     pose: np.ndarray
     stiffness: np.ndarray
     force_n: np.ndarray
+    torque_nm: np.ndarray
     bodies: dict[str, np.ndarray]
     events: tuple[tuple[str, float], ...]
 
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle, *,
-                 log_every: int, dt_s: float, gui: bool = False) -> Execution:
-    """Build the task's scene in a fresh world and execute the reference at the control rate."""
+                 log_every: int, dt_s: float, gui: bool = False, label: str = "") -> Execution:
+    """Build the task's scene in a fresh world and execute the reference at the control rate.
+
+    An unstable simulation is re-raised with ``label`` (which round, which execution) in its reason.
+    """
     with World(gui=gui, dt_s=dt_s) as world:
         scene = task.build(world, draws)
-        record = execute(world, reference, stiffness, q_nominal=np.asarray(Q_GRIPPER_DOWN), force_fn=oracle,
-                         on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=log_every)
-    return Execution(record.pose, record.stiffness, record.force_n, dict(record.bodies), tuple(scene.events))
+        try:
+            record = execute(world, reference, stiffness, q_nominal=np.asarray(Q_GRIPPER_DOWN), force_fn=oracle,
+                             on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=log_every)
+        except UnstableSimulationError as exc:
+            if not label:
+                raise
+            raise UnstableSimulationError(f"{label}: {exc.reason}", exc.time_s) from None
+    return Execution(record.pose, record.stiffness, record.force_n, record.torque_nm, dict(record.bodies),
+                     tuple(scene.events))
 
 
 def _final(task, t_log, ex: Execution, draws) -> FinalRecord:
@@ -153,9 +152,9 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         draws = task.draw(rng)
         reference, stiffness = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
         note("nc", i, cfg.rounds)
-        nc = execute_task(task, reference, stiffness, draws, None, **kw)
+        nc = execute_task(task, reference, stiffness, draws, None, label=f"round {i}, xi_nc", **kw)
         note("corr", i, cfg.rounds)
-        corr = execute_task(task, reference, stiffness, draws, task.oracle(i), **kw)
+        corr = execute_task(task, reference, stiffness, draws, task.oracle(i), label=f"round {i}, xi_corr", **kw)
         xi_ref = reference[:: cfg.log_every]
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)
         policy = policy.updated(update)
@@ -170,13 +169,14 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     draws = task.draw(rng)
     reference = policy.rollout(t_ctrl)
     note("final", cfg.rounds, cfg.rounds)
-    final = _final(task, t_log, execute_task(task, reference, policy.stiffness(t_ctrl), draws, None, **kw), draws)
+    final = _final(task, t_log, execute_task(task, reference, policy.stiffness(t_ctrl), draws, None,
+                                             label="final evaluation", **kw), draws)
     evaluations = {}
     for k in cfg.constant_stiffness_evaluations_n_per_m:
         note(f"constant {k:g} N/m", cfg.rounds, cfg.rounds)
         constant = np.full((n_ctrl, 3), float(k))
-        evaluations[f"constant_{k:g}"] = _final(task, t_log, execute_task(task, reference, constant, draws, None,
-                                                                          **kw), draws)
+        ex = execute_task(task, reference, constant, draws, None, label=f"constant {k:g} N/m evaluation", **kw)
+        evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws)
     return RunRecord(
         task=task_name, learner=learner_name, variant=variant, seed=int(seed),
         config=cfgmod.to_dict(cfg) | {"task_name": task_name, "learner_name": learner_name},

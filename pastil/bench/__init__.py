@@ -13,6 +13,7 @@ import json
 BENCHMARKS: dict[str, str] = {
     "controller": "pastil.bench.controller",
     "policy": "pastil.bench.policy",
+    "run": "pastil.bench.run",
 }
 
 

@@ -12,6 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 
+#: A standing person's maximum forward push at shoulder height (Appendix C, after [39]), N.
+HUMAN_MAX_FORCE_N = 297.0
+
+
 @dataclass(frozen=True)
 class PDGains:
     """Gains of a PD oracle and its human-level saturation.
@@ -31,7 +35,7 @@ class PDGains:
 
     stiffness_n_per_m: float = 300.0
     damping_n_s_per_m: float = 120.0
-    max_force_n: float = 148.5
+    max_force_n: float = HUMAN_MAX_FORCE_N / 2
     axes: tuple[bool, bool, bool] = (True, True, True)
 
     def __post_init__(self):
@@ -39,6 +43,9 @@ class PDGains:
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"oracle {name} must be a finite number >= 0, got {value!r}")
+        if self.max_force_n > HUMAN_MAX_FORCE_N:
+            raise ValueError(f"oracle max_force_n must be <= {HUMAN_MAX_FORCE_N} N (a standing person's maximum "
+                             f"push, Appendix C), got {self.max_force_n}")
         if len(self.axes) != 3:
             raise ValueError(f"oracle axes must be three booleans (x, y, z), got {self.axes!r}")
 

@@ -1,0 +1,102 @@
+"""Algorithm 1 end to end on shortened episodes: the run file, determinism, and the command's bad-input paths."""
+
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from pastil.cli import main
+from pastil.dataset import read_run
+from pastil.run import resolve_config, run_file_name
+
+SHORT = ["--set", "task.duration_s=1.0", "--rounds", "2"]
+
+
+def _run(tmp_path, *extra, task="lift", learner="ha-pastil", seed="4"):
+    return main(["run", task, "--learner", learner, "--seed", seed, "--out", str(tmp_path), *SHORT, *extra])
+
+
+@pytest.fixture(scope="module")
+def lift_file(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    assert _run(out) == 0
+    return out / run_file_name("lift", "ha-pastil", "default", 4)
+
+
+def test_run_file_holds_every_round_and_the_learner_update_is_the_weight_change(lift_file):
+    rec = read_run(lift_file)
+    assert [r.index for r in rec.rounds] == [0, 1] and rec.final is not None
+    w_k, w_p = rec.w_k0, rec.w_p0
+    for rnd in rec.rounds:
+        # Algorithm 1: the stored weights are the previous ones plus the stored increments (clamped for K).
+        np.testing.assert_allclose(rnd.w_p, w_p + rnd.dw_p, atol=1e-12)
+        assert np.all(rnd.w_k >= 10.0 - 1e-9) and np.all(rnd.w_k <= 1500.0 + 1e-9)
+        assert rnd.xi_ref.shape == rnd.xi_nc.shape == rnd.xi_corr.shape == (100, 6)
+        assert rnd.draws["mass_kg"] >= 2.0 and ("mass_change", pytest.approx(1.6, abs=0.002)) in rnd.events or \
+            all(e != "mass_change" for e, _ in rnd.events)
+        w_k, w_p = rnd.w_k, rnd.w_p
+    # the round's stiffness is the one the previous weights gave
+    np.testing.assert_allclose(rec.rounds[1].stiffness, np.clip(rec.features @ rec.rounds[0].w_k, 10, 1500),
+                               rtol=1e-9)
+    with h5py.File(lift_file) as f:
+        assert f.attrs["task"] == "lift" and f.attrs["learner"] == "ha-pastil" and f.attrs["seed"] == 4
+        assert '"duration_s": 1.0' in f.attrs["config"]
+
+
+def test_same_seed_gives_bit_identical_files(lift_file, tmp_path):
+    assert _run(tmp_path) == 0
+    a, b = read_run(lift_file), read_run(tmp_path / lift_file.name)
+    for ra, rb in zip(a.rounds, b.rounds):
+        for name in ("xi_ref", "xi_nc", "xi_corr", "dK", "dP", "w_k", "w_p", "oracle_force_n"):
+            np.testing.assert_array_equal(getattr(ra, name), getattr(rb, name))
+        assert ra.cost == rb.cost and ra.draws == rb.draws
+
+
+def test_variants_change_the_configuration_as_section_5_3_3_says():
+    assert resolve_config("reuse", "ha-pastil", "high-initial-stiffness").policy.initial_stiffness_n_per_m == 1000
+    fixed = resolve_config("reuse", "ha-pastil", "no-stiffness-learning").policy
+    assert fixed.initial_stiffness_n_per_m == 100 and fixed.learn_stiffness is False
+    assert resolve_config("reuse", "pastil", "constant-stiffness-eval").constant_stiffness_evaluations_n_per_m \
+        == (50.0, 1500.0)
+    assert resolve_config("reuse", "pastil").rounds == 15 and resolve_config("push", "pastil").rounds == 10
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["run", "walk"], "unknown task 'walk'"),
+    (["run", "push", "--learner", "coach"], "unknown learner 'coach'"),
+    (["run", "push", "--variant", "x"], "unknown variant 'x'"),
+    (["run", "push", "--seed", "-1"], "seed must be a non-negative integer"),
+    (["run", "push", "--set", "task.oracle.max_force_n=nan"], "task.oracle.max_force_n"),
+    (["run", "push", "--set", "learner.nosuch=1"], "learner.nosuch"),
+    (["run", "push", "--set", "task.oracle.max_force_n=400"], "297"),
+])
+def test_bad_input_is_one_line_and_a_nonzero_exit_with_nothing_written(tmp_path, capsys, argv, words):
+    assert main([*argv, "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("pastil: error:") and words in err[0]
+    assert not any(tmp_path.iterdir())
+
+
+def test_existing_output_is_not_overwritten_without_force(lift_file, capsys):
+    before = lift_file.read_bytes()
+    assert _run(lift_file.parent) == 1
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert lift_file.read_bytes() == before
+
+
+def test_unstable_simulation_is_reported_with_its_round_and_no_file_is_written(tmp_path, capsys):
+    # An undamped oracle at 1e5 N/m and a human's full force spins the wrist beyond its speed limit at once.
+    code = _run(tmp_path, "--set", "task.oracle.stiffness_n_per_m=1e5", "--set", "task.oracle.damping_n_s_per_m=0",
+                "--set", "task.oracle.max_force_n=297", "--set", "policy.initial_stiffness_n_per_m=10",
+                "--set", "task.duration_s=1.5", task="push")
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 1 and "unstable simulation" in err and "round 0, xi_corr" in err
+    assert not any(tmp_path.iterdir())
+
+
+def test_command_line_error_prints_no_traceback(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pastil", "run", "walk", "--out", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
