@@ -34,11 +34,11 @@ def git_commit() -> str:
 
 def versions() -> dict[str, str]:
     """Versions of pastil and the libraries whose behaviour the data depends on."""
-    import pybullet
+    from importlib.metadata import version
 
     return {
         "pastil_version": __version__,
-        "pybullet_version": str(pybullet.getAPIVersion()),
+        "pybullet_version": version("pybullet"),
         "numpy_version": np.__version__,
         "h5py_version": h5py.__version__,
     }

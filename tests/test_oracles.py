@@ -7,7 +7,7 @@ from pastil.tasks.oracles import PDGains, PointOracle, TrajectoryOracle, pd_forc
 
 
 def test_pd_force_matches_hand_computation_below_saturation():
-    gains = PDGains(stiffness_n_per_m=100.0, damping_n_s_per_m=20.0, max_force_n=1e3)
+    gains = PDGains(stiffness_n_per_m=100.0, damping_n_s_per_m=20.0, max_force_n=297.0)
     f = pd_force(gains, np.array([1.0, 0.0, 0.5]), np.zeros(3), np.array([0.9, 0.1, 0.5]), np.array([0.5, 0, 0]))
     # x: 100 * 0.1 - 20 * 0.5 = 0; y: 100 * -0.1 = -10; z: 0
     np.testing.assert_allclose(f, [0.0, -10.0, 0.0], atol=1e-12)
@@ -29,7 +29,7 @@ def test_unselected_axes_get_no_force():
 def test_trajectory_oracle_tracks_then_holds_the_last_point():
     t = np.array([0.0, 1.0, 2.0])
     p = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]])
-    gains = PDGains(stiffness_n_per_m=10.0, damping_n_s_per_m=2.0, max_force_n=1e3)
+    gains = PDGains(stiffness_n_per_m=10.0, damping_n_s_per_m=2.0, max_force_n=297.0)
     oracle = TrajectoryOracle(gains, t, p)
     # At t = 0.5 the target is (0, 0.5, 0) moving at (0, 1, 0) m/s: F = 10 * 0.5 + 2 * 1 = 7 along y.
     np.testing.assert_allclose(oracle(0.5, np.zeros(3), np.zeros(3)), [0.0, 7.0, 0.0])

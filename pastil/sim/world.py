@@ -11,11 +11,39 @@ block is then sliced (``calculateMassMatrix`` silently accepts 7 positions and r
 
 from __future__ import annotations
 
+import os
 from typing import NamedTuple
 
 import numpy as np
-import pybullet as p
 import pybullet_data
+
+
+def _import_pybullet_quietly():
+    """Import PyBullet without the build-time banner its C code prints, so that a user sees only our one-line
+    messages. The banner goes through C stdio, hence the fd-level redirect and the C-level flush."""
+    import ctypes
+    import importlib
+    import sys
+
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        module = importlib.import_module("pybullet")
+        libc.fflush(None)
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+    return module
+
+
+p = _import_pybullet_quietly()
 
 from pastil.sim import panda
 
