@@ -69,7 +69,8 @@ def atomic_h5(path: str | os.PathLike, *, force: bool = False) -> Iterator[h5py.
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
     try:
-        with h5py.File(tmp, "w") as f:
+        # HDF5 >= 1.10 file-format bounds: smaller chunk indices (a 15-round run file 2.55 -> 1.90 MB).
+        with h5py.File(tmp, "w", libver=("v110", "latest")) as f:
             f.attrs["complete"] = False
             yield f
             f.attrs["complete"] = True
