@@ -88,6 +88,9 @@ def open_checked(path: str | os.PathLike, *, kind: str, max_schema_version: int)
     try:
         f = h5py.File(path, "r")
     except OSError as exc:
+        if "already open for write" in str(exc):
+            # HDF5 >= 1.10 files keep a consistency flag set until their writer closes them
+            raise DataFileError(f"{path}: partial file (its writer was interrupted before closing it)") from None
         raise DataFileError(f"{path}: not a readable HDF5 file ({exc.__class__.__name__})") from None
     try:
         if f.attrs.get("format") != FORMAT_NAME:

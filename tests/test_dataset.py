@@ -162,8 +162,6 @@ def test_interrupted_write_leaves_no_file_and_its_temporary_copy_reads_as_partia
     with pytest.raises(KeyboardInterrupt):
         write_run(path, synthetic_run())
     assert list(path.parent.iterdir()) == []
-    with h5py.File(left_by_kill, "r") as f:
-        assert "round_002" in f and not f.attrs["complete"]
     with pytest.raises(DataFileError, match="partial file"):
         read_run(left_by_kill)
 
