@@ -115,9 +115,9 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
                      tuple(scene.events))
 
 
-def _final(task, t_log, ex: Execution, draws) -> FinalRecord:
+def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray) -> FinalRecord:
     cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies)
-    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, _body_extras(ex, ""))
+    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, _body_extras(ex, "") | {"xi_ref": xi_ref})
 
 
 def _body_extras(ex: Execution, suffix: str) -> dict[str, np.ndarray]:
@@ -170,13 +170,13 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     reference = policy.rollout(t_ctrl)
     note("final", cfg.rounds, cfg.rounds)
     final = _final(task, t_log, execute_task(task, reference, policy.stiffness(t_ctrl), draws, None,
-                                             label="final evaluation", **kw), draws)
+                                             label="final evaluation", **kw), draws, reference[:: cfg.log_every])
     evaluations = {}
     for k in cfg.constant_stiffness_evaluations_n_per_m:
         note(f"constant {k:g} N/m", cfg.rounds, cfg.rounds)
         constant = np.full((n_ctrl, 3), float(k))
         ex = execute_task(task, reference, constant, draws, None, label=f"constant {k:g} N/m evaluation", **kw)
-        evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws)
+        evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every])
     return RunRecord(
         task=task_name, learner=learner_name, variant=variant, seed=int(seed),
         config=cfgmod.to_dict(cfg) | {"task_name": task_name, "learner_name": learner_name},
