@@ -78,6 +78,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from analysis.learning import all_figures
+    from pastil.dataset import open_run
+
+    runs = []
+    for path in sorted(Path(args.data).rglob("*.h5")):
+        try:
+            open_run(path).close()
+        except PastilError as exc:
+            print(f"pastil: skipped {exc}", file=sys.stderr)
+            continue
+        runs.append(path)
+    if not runs:
+        raise PastilError(f"no complete run files under {args.data}")
+    for path in all_figures(runs, args.out):
+        print(path)
+    return 0
+
+
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from pastil.dataset import summary
 
@@ -129,6 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--force", action="store_true", help="overwrite an existing run file")
     run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     run.set_defaults(func=_cmd_run)
+
+    figures = sub.add_parser("figures", help="draw the learning figures from the run files under a folder")
+    figures.add_argument("data", type=Path, help="folder searched recursively for run files")
+    figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures", help="output folder")
+    figures.set_defaults(func=_cmd_figures)
 
     bench = sub.add_parser("bench", help="measure speed as ratios within one run")
     bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")

@@ -100,3 +100,17 @@ def test_command_line_error_prints_no_traceback(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pastil", "run", "walk", "--out", str(tmp_path)],
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, tmp_path):
+    from analysis.learning import COMPONENTS, _weights, all_figures
+    from pastil.dataset import costs_table
+
+    df = costs_table([lift_file])
+    weights = _weights(lift_file, "lift")
+    for _, g in df.groupby("label"):
+        c = dict(zip(g.component, g.value))
+        stacked = sum(w * c[k] for k, w in zip(COMPONENTS[("lift", "")], weights)) / weights.sum()
+        assert stacked == pytest.approx(c["total"], rel=1e-12)
+    written = {p.name for p in all_figures([lift_file], tmp_path)}
+    assert {"fig_5_5.png", "fig_5_6.pdf", "fig_5_7.png", "fig_5_8.png"} <= written
