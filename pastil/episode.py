@@ -8,6 +8,7 @@ report commanded torques or applied forces. Instability raises :class:`pastil.er
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -22,7 +23,7 @@ from pastil.sim.impedance import (
     impedance_torque,
     task_model,
 )
-from pastil.sim.rotations import check_quaternion, orientation_error, pose_from_position_quat, quat_from_pose
+from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
 from pastil.sim.world import World
 
 #: Refresh M, Λ, Λ^½ and Nᵀ every this many control steps (J, bias and state are read every step); see
@@ -161,10 +162,12 @@ def execute(
     stiffness6[:, :3] = k_trans
     stiffness6[:, 3:] = rotational_stiffness_nm_per_rad
     tau_limit = panda.TORQUE_LIMITS_NM
-    speed_limit = panda.VELOCITY_LIMITS_RAD_S * limits.joint_speed_ratio
     inv_speed_limit = 1.0 / panda.VELOCITY_LIMITS_RAD_S
     max_saturated_steps = limits.saturation_s / dt
     tracked = dict(tracked_bodies or {})
+    # The per-step pose error is built from Python floats (see rotations.orientation_error_one).
+    position_d = ref[:, :3].tolist()
+    quat_d = quat_d.tolist()
 
     n_log = (n_steps + log_every - 1) // log_every
     log_pos = np.empty((n_log, 3))
@@ -175,12 +178,12 @@ def execute(
 
     state = world.state()
     posture = state.q.copy() if posture_q7 is None else np.asarray(posture_q7, dtype=float)
-    pose_error = np.empty(6)
     max_tau_ratio = 0.0
     max_speed_ratio = 0.0
     saturated_steps = 0
     force = None
     model = None
+    world.apply_end_effector_force(None)
     for k in range(n_steps):
         t_s = k * dt
         if k:
@@ -188,38 +191,43 @@ def execute(
         if state.mass_matrix is not None:
             model = task_model(state.jacobian, state.mass_matrix)
         dq = state.dq
-        speed = np.abs(dq)
-        # One comparison catches both NaN and overspeed; the reason is worked out only when it fails.
-        if not (speed <= speed_limit).all():
+        # One reduction catches both NaN (it propagates through max) and overspeed; the reason is worked out only
+        # when it fails. Likewise for the torque ratio below, and the clamp runs only when some torque is at its limit.
+        speed_ratio = (np.abs(dq) * inv_speed_limit).max()
+        if not speed_ratio <= limits.joint_speed_ratio:
             if not np.all(np.isfinite(dq)):
                 raise UnstableSimulationError("non-finite joint velocity", t_s)
+            speed, speed_limit = np.abs(dq), panda.VELOCITY_LIMITS_RAD_S * limits.joint_speed_ratio
             j = int(np.argmax(speed / speed_limit))
             raise UnstableSimulationError(
                 f"joint {j + 1} speed {speed[j]:.2f} rad/s beyond {speed_limit[j]:.2f} rad/s", t_s)
-        pose_error[:3] = ref[k, :3] - state.ee_pos
-        pose_error[3:] = orientation_error(quat_d[k], state.ee_quat)
-        tau_raw = impedance_torque(
+        x, y, z = state.ee_pos.tolist()
+        xd, yd, zd = position_d[k]
+        pose_error = np.array((xd - x, yd - y, zd - z, *orientation_error_one(quat_d[k], state.ee_quat.tolist())))
+        tau = impedance_torque(
             state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
             posture - state.q, dq, gains,
         )
-        tau = clamp_torque(tau_raw, tau_limit)
-        ratio = np.abs(tau_raw / tau_limit).max()
-        if not ratio < np.inf:
-            raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
-        if ratio >= 1.0:
+        ratio = (np.abs(tau) / tau_limit).max()
+        if ratio < 1.0:
+            saturated_steps = 0
+        else:
+            if not ratio < np.inf:
+                raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
+            tau = clamp_torque(tau, tau_limit)
+            ratio = 1.0
             saturated_steps += 1
             if saturated_steps > max_saturated_steps:
                 raise UnstableSimulationError(
                     f"joint torques saturated for more than {limits.saturation_s:g} s", t_s)
-        else:
-            saturated_steps = 0
-        max_tau_ratio = max(max_tau_ratio, min(ratio, 1.0))
-        max_speed_ratio = max(max_speed_ratio, (speed * inv_speed_limit).max())
+        max_tau_ratio = max(max_tau_ratio, ratio)
+        max_speed_ratio = max(max_speed_ratio, speed_ratio)
         if force_fn is not None:
             force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
-            if force.shape != (3,) or not np.all(np.isfinite(force)):
+            force_xyz = force.tolist()
+            if force.shape != (3,) or not all(map(math.isfinite, force_xyz)):
                 raise ValueError(f"force_fn: expected a finite force of shape (3,), got {force!r}")
-        world.apply_end_effector_force(force)
+            world.apply_end_effector_force(force_xyz)
         if k % log_every == 0:
             i = k // log_every
             log_pos[i] = state.ee_pos

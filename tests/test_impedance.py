@@ -56,6 +56,21 @@ def test_static_torque_is_jt_k_dx_plus_bias():
     np.testing.assert_allclose(tau, J.T @ (k * dx) + bias, atol=1e-12)
 
 
+def test_torque_is_the_written_law_with_the_damping_matrix_on_random_states():
+    # impedance_torque applies D without forming it; this pins it to eq. 2.1 written out with damping_matrix.
+    rng = np.random.default_rng(6)
+    gains = ImpedanceGains(rotational_stiffness_nm_per_rad=30.0, damping_ratio=0.7)
+    for seed in range(20):
+        J, M = fake_model(10 + seed)
+        m = task_model(J, M)
+        k = np.r_[rng.uniform(10, 1500, 3), np.full(3, 30.0)]
+        bias, dx, dv, acc, dqn, dq = (rng.normal(size=n) for n in (7, 6, 6, 6, 7, 7))
+        written = (J.T @ (k * dx + damping_matrix(m.inertia_sqrt, k, 0.7) @ dv + m.inertia @ acc) + bias
+                   + m.nullspace_t @ (10.0 * dqn - 2.0 * dq))
+        tau = impedance_torque(J, m, bias, dx, dv, acc, k, dqn, dq, gains)
+        np.testing.assert_allclose(tau, written, rtol=1e-12, atol=1e-12 * np.abs(written).max())
+
+
 def simulate_point_mass(mass_kg, k_n_per_m, zeta, x0, force_n, steps=4000, dt=1e-3):
     """A 6-DOF point 'robot' (J = [I | 0], M = diag) under the law, integrated semi-implicitly; x history."""
     J = np.hstack([np.eye(6), np.zeros((6, 1))])

@@ -69,14 +69,14 @@ class TaskModel(NamedTuple):
 def task_model(jacobian: np.ndarray, mass_matrix: np.ndarray) -> TaskModel:
     """Cartesian inertia, its square root and the nullspace projector from J (6, 7) and M (7, 7).
 
-    One eigendecomposition of J M⁻¹ Jᵀ = V diag(w) Vᵀ gives Λ = V diag(1/w) Vᵀ and Λ^½ = V diag(w^-½) Vᵀ.
+    One eigendecomposition of J M⁻¹ Jᵀ = V diag(w) Vᵀ gives Λ^½ = V diag(w^-½) Vᵀ and Λ = Λ^½ Λ^½.
     """
     m_inv = np.linalg.inv(mass_matrix)
-    jm = jacobian @ m_inv
-    w, v = np.linalg.eigh(jm @ jacobian.T)
-    inertia = (v / w) @ v.T
-    inertia_sqrt = (v / np.sqrt(w)) @ v.T
-    nullspace_t = np.eye(jacobian.shape[1]) - jacobian.T @ (inertia @ jm)
+    jm = jacobian.dot(m_inv)
+    w, v = np.linalg.eigh(jm.dot(jacobian.T))
+    inertia_sqrt = (v / np.sqrt(w)).dot(v.T)
+    inertia = inertia_sqrt.dot(inertia_sqrt)
+    nullspace_t = np.eye(jacobian.shape[1]) - jacobian.T.dot(inertia.dot(jm))
     return TaskModel(inertia, inertia_sqrt, nullspace_t)
 
 
@@ -116,10 +116,15 @@ def impedance_torque(
     dq : (7,) joint velocities, rad/s.
     gains : the fixed gains (damping ratio, nullspace spring and damper).
     """
-    damping = damping_matrix(model.inertia_sqrt, stiffness, gains.damping_ratio)
-    wrench = stiffness * pose_error + damping @ twist_error + model.inertia @ accel_ff
+    # D Δv = ζ (Λ^½ (K^½ Δv) + K^½ (Λ^½ Δv)) without forming D (the same D as damping_matrix, tested): the law runs
+    # every 1 ms step on 6-vectors, where each numpy call costs more than its arithmetic, so it uses few calls and
+    # ``.dot`` (half the overhead of ``@`` at this size).
+    k_sqrt = np.sqrt(stiffness)
+    s = model.inertia_sqrt
+    wrench = (stiffness * pose_error + model.inertia.dot(accel_ff)
+              + gains.damping_ratio * (s.dot(k_sqrt * twist_error) + k_sqrt * s.dot(twist_error)))
     posture = gains.nullspace_stiffness_nm_per_rad * posture_error - gains.nullspace_damping_nms_per_rad * dq
-    return jacobian.T @ wrench + bias + model.nullspace_t @ posture
+    return wrench.dot(jacobian) + model.nullspace_t.dot(posture) + bias
 
 
 def clamp_torque(tau: np.ndarray, limits_nm: np.ndarray) -> np.ndarray:

@@ -20,6 +20,7 @@ __all__ = [
     "quat_from_rotvec",
     "rotvec_from_quat",
     "orientation_error",
+    "orientation_error_one",
     "pose_from_position_quat",
     "quat_from_pose",
 ]
@@ -98,15 +99,22 @@ def orientation_error(q_target, q) -> np.ndarray:
     """World-frame rotation vector taking orientation ``q`` to ``q_target`` (shortest way), shape ``(..., 3)``.
 
     This is the rotational part of the pose error ``Delta x_de`` of thesis eq. 2.2: ``q_target * conj(q)``,
-    with the double-cover sign flip so that the error never exceeds pi. A single pair (shape (4,)) takes a
-    float path: the control loop calls this every step, where a dozen tiny numpy calls cost more than the physics.
+    with the double-cover sign flip so that the error never exceeds pi. A single pair (shape (4,)) goes through
+    :func:`orientation_error_one`.
     """
     if np.ndim(q_target) == 1 and np.ndim(q) == 1:
-        return _orientation_error_one(*map(float, q_target), *map(float, q))
+        return np.array(orientation_error_one(np.asarray(q_target, float).tolist(), np.asarray(q, float).tolist()))
     return rotvec_from_quat(quat_multiply(q_target, quat_conjugate(q)))
 
 
-def _orientation_error_one(ax, ay, az, aw, bx, by, bz, bw) -> np.ndarray:
+def orientation_error_one(q_target, q) -> tuple[float, float, float]:
+    """:func:`orientation_error` of one pair of xyzw quaternions given as sequences of 4 Python floats.
+
+    The control loop calls this every 1 ms step, where a dozen numpy calls on 4-vectors would cost more than the
+    physics step; with floats in and out it is plain arithmetic.
+    """
+    ax, ay, az, aw = q_target
+    bx, by, bz, bw = q
     # e = a * conj(b), written out.
     ex = -aw * bx + ax * bw - ay * bz + az * by
     ey = -aw * by + ax * bz + ay * bw - az * bx
@@ -116,7 +124,7 @@ def _orientation_error_one(ax, ay, az, aw, bx, by, bz, bw) -> np.ndarray:
         ex, ey, ez, ew = -ex, -ey, -ez, -ew
     s = math.sqrt(ex * ex + ey * ey + ez * ez)
     scale = 2.0 * math.atan2(s, ew) / s if s > 1e-9 else 2.0 / max(ew, 1e-12)
-    return np.array((ex * scale, ey * scale, ez * scale))
+    return ex * scale, ey * scale, ez * scale
 
 
 def pose_from_position_quat(position, quat, q_nominal) -> np.ndarray:
