@@ -193,7 +193,8 @@ def execute(
         dq = state.dq
         # One reduction catches both NaN (it propagates through max) and overspeed; the reason is worked out only
         # when it fails. Likewise for the torque ratio below, and the clamp runs only when some torque is at its limit.
-        speed_ratio = (np.abs(dq) * inv_speed_limit).max()
+        # np.maximum.reduce rather than .max(): the latter's Python wrapper costs ~0.7 us a call here.
+        speed_ratio = np.maximum.reduce(np.abs(dq) * inv_speed_limit)
         if not speed_ratio <= limits.joint_speed_ratio:
             if not np.all(np.isfinite(dq)):
                 raise UnstableSimulationError("non-finite joint velocity", t_s)
@@ -208,7 +209,7 @@ def execute(
             state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
             posture - state.q, dq, gains,
         )
-        ratio = (np.abs(tau) / tau_limit).max()
+        ratio = np.maximum.reduce(np.abs(tau) / tau_limit)
         if ratio < 1.0:
             saturated_steps = 0
         else:

@@ -233,13 +233,13 @@ class World:
         dq9 = [s[1] for s in js]
         link = p.getLinkState(r, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=c)
         lin, ang = p.calculateJacobian(r, panda.EE_LINK, _ORIGIN, q9, _ZEROS9, _ZEROS9, physicsClientId=c)
-        # Read flat: np.array of the nested tuples costs ~0.6 us more, at every control step.
+        # This runs at every control step, where each numpy call costs more than its arithmetic: the Jacobian is
+        # read flat (np.array of the nested tuples costs ~0.6 us more) and ``.dot`` has half the overhead of ``@``.
         jac = np.fromiter(sum(lin + ang, ()), float, 6 * _N_DOFS).reshape(6, _N_DOFS)[:, :7]
         dq = np.array(dq9[:7])
         M = np.array(self.mass_matrix_of(q9))[:7, :7] if mass_matrix else None
         bias = np.array(p.calculateInverseDynamics(r, q9, dq9, _ZEROS9, physicsClientId=c)[:7])
         self._ee_pos = link[4]
-        # ``.dot``: half the call overhead of ``@`` on arrays this small (this runs every control step).
         return RobotState(np.array(q9[:7]), dq, np.array(link[4]), np.array(link[5]), jac.dot(dq), jac, M, bias)
 
     def mass_matrix_of(self, q9) -> list:
