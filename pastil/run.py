@@ -19,7 +19,7 @@ import numpy as np
 
 from pastil import config as cfgmod
 from pastil.dataset import write_run
-from pastil.episode import execute
+from pastil.episode import SafetyLimits, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
 from pastil.learning import SEGMENT_NAMES, make_learner, learner_config
 from pastil.policy import Policy, PolicyConfig
@@ -84,6 +84,14 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, toml_pa
     return cfg
 
 
+#: When a task execution counts as unstable: divergence, not the Panda's rated limits. A teacher dragging the arm
+#: 0.8 m from its reference, or a heavy box pulling a compliant arm to the floor, exceeds the rated joint speeds by
+#: up to 1.5x and saturates the 12 N·m wrist for about a second (a 100 N force 0.12 m from joint 5) — physics the
+#: thesis's experiments contain — while a diverging simulation runs away far beyond twice the rated speed or stays
+#: saturated. How close each execution came is stored with it (``limits_*`` extras).
+TASK_LIMITS = SafetyLimits(joint_speed_ratio=2.0, saturation_s=2.0)
+
+
 @dataclass(frozen=True)
 class Execution:
     """One logged execution of a task: pose, stiffness, oracle force, torques, tracked bodies, events."""
@@ -94,6 +102,7 @@ class Execution:
     torque_nm: np.ndarray
     bodies: dict[str, np.ndarray]
     events: tuple[tuple[str, float], ...]
+    limits: np.ndarray  # (2,): largest |q̇|/rated limit and largest |τ|/rated limit over the execution
 
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle, *,
@@ -106,13 +115,14 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
         scene = task.build(world, draws)
         try:
             record = execute(world, reference, stiffness, q_nominal=np.asarray(Q_GRIPPER_DOWN), force_fn=oracle,
-                             on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=log_every)
+                             on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=log_every,
+                             limits=TASK_LIMITS)
         except UnstableSimulationError as exc:
             if not label:
                 raise
             raise UnstableSimulationError(f"{label}: {exc.reason}", exc.time_s) from None
     return Execution(record.pose, record.stiffness, record.force_n, record.torque_nm, dict(record.bodies),
-                     tuple(scene.events))
+                     tuple(scene.events), np.array([record.max_joint_speed_ratio, record.max_torque_ratio]))
 
 
 def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray) -> FinalRecord:
@@ -121,7 +131,8 @@ def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray) -> FinalRecord
 
 
 def _body_extras(ex: Execution, suffix: str) -> dict[str, np.ndarray]:
-    return {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if not name.startswith("table")}
+    bodies = {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if not name.startswith("table")}
+    return bodies | {f"limits{suffix}": ex.limits}
 
 
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",

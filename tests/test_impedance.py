@@ -56,6 +56,20 @@ def test_static_torque_is_jt_k_dx_plus_bias():
     np.testing.assert_allclose(tau, J.T @ (k * dx) + bias, atol=1e-12)
 
 
+def test_the_spring_force_is_capped_in_norm_and_exact_below_the_cap():
+    J, M = fake_model(4)
+    m = task_model(J, M)
+    z6, z7 = np.zeros(6), np.zeros(7)
+    k = np.array([1500.0, 1500.0, 1500.0, 50.0, 50.0, 50.0])
+    gains = ImpedanceGains(max_spring_force_n=100.0)
+    far = np.array([0.3, -0.4, 0.0, 0.0, 0.0, 0.0])  # K dx = (450, -600, 0) N, norm 750 N
+    tau = impedance_torque(J, m, z7, far, z6, z6, k, z7, z7, gains)
+    np.testing.assert_allclose(tau, J.T @ np.r_[60.0, -80.0, 0.0, 0.0, 0.0, 0.0], atol=1e-9)
+    near = far * (99.0 / 750.0)  # just below the cap: exactly J^T K dx
+    np.testing.assert_allclose(impedance_torque(J, m, z7, near, z6, z6, k, z7, z7, gains), J.T @ (k * near),
+                               atol=1e-12)
+
+
 def test_torque_is_the_written_law_with_the_damping_matrix_on_random_states():
     # impedance_torque applies D without forming it; this pins it to eq. 2.1 written out with damping_matrix.
     rng = np.random.default_rng(6)
@@ -65,7 +79,9 @@ def test_torque_is_the_written_law_with_the_damping_matrix_on_random_states():
         m = task_model(J, M)
         k = np.r_[rng.uniform(10, 1500, 3), np.full(3, 30.0)]
         bias, dx, dv, acc, dqn, dq = (rng.normal(size=n) for n in (7, 6, 6, 6, 7, 7))
-        written = (J.T @ (k * dx + damping_matrix(m.inertia_sqrt, k, 0.7) @ dv + m.inertia @ acc) + bias
+        spring = k * dx
+        spring[:3] *= min(1.0, 100.0 / np.linalg.norm(spring[:3]))  # the spring force's 100 N cap
+        written = (J.T @ (spring + damping_matrix(m.inertia_sqrt, k, 0.7) @ dv + m.inertia @ acc) + bias
                    + m.nullspace_t @ (10.0 * dqn - 2.0 * dq))
         tau = impedance_torque(J, m, bias, dx, dv, acc, k, dqn, dq, gains)
         np.testing.assert_allclose(tau, written, rtol=1e-12, atol=1e-12 * np.abs(written).max())

@@ -5,7 +5,7 @@ model as well as in simulation. The closed loop keeps the robot's own Cartesian 
 K_M = Λ in eq. 2.2), which needs no force/torque sensor and makes K a physical stiffness:
 
 .. math::
-    \\tau = J^T \\left( \\Lambda \\dot v_d + D (v_d - v) + K \\Delta x \\right) + g(q) + c(q, \\dot q)
+    \\tau = J^T \\left( \\Lambda \\dot v_d + D (v_d - v) + \\mathrm{sat}(K \\Delta x) \\right) + g(q) + c(q, \\dot q)
             + N^T \\left( k_n (q_n - q) - d_n \\dot q \\right)
 
 with Λ = (J M⁻¹ Jᵀ)⁻¹ (eq. 2.3 writes J M Jᵀ, which is not the Cartesian inertia), the damping design
@@ -36,16 +36,24 @@ class ImpedanceGains:
         ζ of the damping design; 1 is critical.
     nullspace_stiffness_nm_per_rad, nullspace_damping_nms_per_rad : float
         Joint-space posture spring and damper, acting only in the nullspace of the task.
+    max_spring_force_n : float
+        Largest norm of the translational spring force K Δx. Below it K is the physical stiffness (a static force F
+        deflects the end effector by F/K); beyond it the robot yields like a human-safe, torque-feasible spring
+        instead of commanding K Δx: a stiffness raised while far from the reference, or a teacher pulling hard
+        against a stiff reference, would otherwise command hundreds of newtons, saturate the joints and whip the
+        arm past its speed limits. 100 N is where the Panda still holds F/K at the tasks' poses (Appendix C study)
+        and below Appendix C's safe human level (148.5 N).
     """
 
     rotational_stiffness_nm_per_rad: float = 50.0
     damping_ratio: float = 1.0
     nullspace_stiffness_nm_per_rad: float = 10.0
     nullspace_damping_nms_per_rad: float = 2.0
+    max_spring_force_n: float = 100.0
 
     def __post_init__(self):
         for name in ("rotational_stiffness_nm_per_rad", "damping_ratio", "nullspace_stiffness_nm_per_rad",
-                     "nullspace_damping_nms_per_rad"):
+                     "nullspace_damping_nms_per_rad", "max_spring_force_n"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -108,7 +116,8 @@ def impedance_torque(
     jacobian : (6, 7) J at the control frame, linear rows first.
     model : TaskModel of (J, M).
     bias : (7,) gravity + Coriolis torques g + c, N·m.
-    pose_error : (6,) Δx = [x_d − x, orientation error as a world-frame rotation vector].
+    pose_error : (6,) Δx = [x_d − x, orientation error as a world-frame rotation vector]; the translational
+        spring force K Δx is capped in norm at ``gains.max_spring_force_n``.
     twist_error : (6,) Δv = v_d − v.
     accel_ff : (6,) desired acceleration v̇_d (feedforward through Λ, eq. 2.1).
     stiffness : (6,) diagonal of K: translational N/m, rotational N·m/rad.
@@ -121,7 +130,11 @@ def impedance_torque(
     # ``.dot`` (half the overhead of ``@`` at this size).
     k_sqrt = np.sqrt(stiffness)
     s = model.inertia_sqrt
-    wrench = (stiffness * pose_error + model.inertia.dot(accel_ff)
+    spring = stiffness * pose_error
+    f2 = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]
+    if f2 > gains.max_spring_force_n * gains.max_spring_force_n:
+        spring[:3] *= gains.max_spring_force_n / np.sqrt(f2)
+    wrench = (spring + model.inertia.dot(accel_ff)
               + gains.damping_ratio * (s.dot(k_sqrt * twist_error) + k_sqrt * s.dot(twist_error)))
     posture = gains.nullspace_stiffness_nm_per_rad * posture_error - gains.nullspace_damping_nms_per_rad * dq
     return wrench.dot(jacobian) + model.nullspace_t.dot(posture) + bias
