@@ -97,6 +97,23 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from pastil.tuning import CANDIDATES, TUNING_SEEDS, best, tune
+
+    learners = list(CANDIDATES) if args.learners == "all" else args.learners.split(",")
+    tasks = args.tasks.split(",")
+    seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else list(TUNING_SEEDS)
+
+    def progress(n, total, row):
+        print(f"[{n}/{total}] {row['learner']} candidate {row['candidate']} {row['task']} seed {row['seed']}: "
+              f"relative final cost {row['relative_final_cost']:.3f} {row['failure']}", file=sys.stderr, flush=True)
+
+    table = tune(learners, tasks, seeds, workers=args.workers, out=args.out, progress=progress)
+    print(best(table).to_string())
+    print(f"wrote {args.out / 'tuning.csv'} and {args.out / 'best.csv'}")
+    return 0
+
+
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from pastil.dataset import summary
 
@@ -153,6 +170,14 @@ def build_parser() -> argparse.ArgumentParser:
     figures.add_argument("data", type=Path, help="folder searched recursively for run files")
     figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures", help="output folder")
     figures.set_defaults(func=_cmd_figures)
+
+    tune = sub.add_parser("tune", help="the one tuning procedure of the learners' rates (six candidates each)")
+    tune.add_argument("--learners", default="all", help="comma-separated learners, or 'all'")
+    tune.add_argument("--tasks", default="push,lift,reuse", help="comma-separated tasks")
+    tune.add_argument("--seeds", help="comma-separated tuning seeds (default 1000)")
+    tune.add_argument("--workers", type=int, default=1, help="parallel processes")
+    tune.add_argument("--out", type=Path, default=DEFAULT_OUT / "tuning", help="output folder")
+    tune.set_defaults(func=_cmd_tune)
 
     bench = sub.add_parser("bench", help="measure speed as ratios within one run")
     bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")

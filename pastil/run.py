@@ -84,12 +84,14 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, toml_pa
     return cfg
 
 
-#: When a task execution counts as unstable: divergence, not the Panda's rated limits. A teacher dragging the arm
-#: 0.8 m from its reference, or a heavy box pulling a compliant arm to the floor, exceeds the rated joint speeds by
-#: up to 1.5x and saturates the 12 N·m wrist for about a second (a 100 N force 0.12 m from joint 5) — physics the
-#: thesis's experiments contain — while a diverging simulation runs away far beyond twice the rated speed or stays
-#: saturated. How close each execution came is stored with it (``limits_*`` extras).
-TASK_LIMITS = SafetyLimits(joint_speed_ratio=2.0, saturation_s=2.0)
+#: When a task execution counts as unstable: divergence (NaN/inf, or joints at ten times their rated speed, which
+#: no physical push produces), not the Panda's rated limits. A teacher dragging the arm up to 0.8 m from a stiff
+#: reference (Reuse, after the switch), or jamming the hand against a cube until it twists and slips, or a heavy
+#: box pulling a compliant arm to the floor (Lift), exceeds the rated joint speeds and holds the 12 N·m wrist at
+#: its limit for seconds: physics that the thesis's experiments contain (the teacher can overpower the robot,
+#: Appendix C), resolved by the torque clamp. How close each execution came is stored with it (``limits_*``
+#: extras: largest |q̇|/rated, largest |τ|/rated), so an analysis can set its own threshold.
+TASK_LIMITS = SafetyLimits(joint_speed_ratio=10.0, saturation_s=float("inf"))
 
 
 @dataclass(frozen=True)
