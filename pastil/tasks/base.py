@@ -11,6 +11,7 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from pastil.policy.demonstrations import circle_arc
 from pastil.sim.rotations import quat_from_rotvec, quat_multiply
 
 #: A correction force on the end effector: (t_s, position_m (3,), velocity_m_per_s (3,)) -> force_n (3,).
@@ -97,6 +98,23 @@ class Task(Protocol):
     def cost(self, t_s: np.ndarray, pose: np.ndarray, stiffness: np.ndarray,
              bodies: dict[str, np.ndarray]) -> dict[str, float]:
         """Cost components of one execution, by name, and their weighted ``total``."""
+
+
+def arc_through(start_m, sweep_rad: float, duration_s: float, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The demonstration of 4.3.5/4.5.4: an arc of the circle around the base through ``start_m``, at its height.
+
+    Returns times (T,) and poses (T, 6) of :func:`pastil.policy.demonstrations.circle_arc`.
+    """
+    x, y, z = start_m
+    return circle_arc(radius_m=float(np.hypot(x, y)), height_m=z, start_angle_rad=float(np.arctan2(y, x)),
+                      sweep_rad=sweep_rad, duration_s=duration_s, rate_hz=rate_hz)
+
+
+def check_mass_range(range_kg: tuple[float, float]) -> None:
+    """Refuse a mass range that is not 0 < low <= high (kg)."""
+    lo, hi = range_kg
+    if not 0 < lo <= hi:
+        raise ValueError(f"heavy_mass_range_kg must satisfy 0 < low <= high, got {range_kg}")
 
 
 def first_time_below(t_s: np.ndarray, z_m: np.ndarray, level_m: float) -> float | None:

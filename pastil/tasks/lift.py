@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pastil.policy.demonstrations import circle_arc
-from pastil.tasks.base import Q_GRIPPER_DOWN, Scene, place_end_effector, stiffness_cost, weighted_total
+from pastil.tasks.base import (Q_GRIPPER_DOWN, Scene, check_mass_range, place_end_effector, stiffness_cost,
+                               weighted_total)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 
@@ -35,9 +36,7 @@ class LiftConfig:
     max_deviation_scale_m: float = 0.45
 
     def __post_init__(self):
-        lo, hi = self.heavy_mass_range_kg
-        if not 0 < lo <= hi:
-            raise ValueError(f"heavy_mass_range_kg must satisfy 0 < low <= high, got {self.heavy_mass_range_kg}")
+        check_mass_range(self.heavy_mass_range_kg)
 
 
 class LiftTask:

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pastil.policy.demonstrations import circle_arc
-from pastil.tasks.base import Q_GRIPPER_DOWN, ContactWatcher, Scene, place_end_effector, push_cost
+from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, check_mass_range,
+                               place_end_effector, push_cost)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 CUBE_HALF_M = 0.1
@@ -44,9 +44,7 @@ class PushConfig:
     cost_weights: tuple[float, float, float] = (2.0, 1.0, 1.0)
 
     def __post_init__(self):
-        lo, hi = self.heavy_mass_range_kg
-        if not 0 < lo <= hi:
-            raise ValueError(f"heavy_mass_range_kg must satisfy 0 < low <= high, got {self.heavy_mass_range_kg}")
+        check_mass_range(self.heavy_mass_range_kg)
 
 
 class PushTask:
@@ -61,9 +59,7 @@ class PushTask:
 
     def demonstration(self, rate_hz: float = 100.0, speedup: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         c = self.config
-        x, y, z = c.start_ee_m
-        return circle_arc(radius_m=float(np.hypot(x, y)), height_m=z, start_angle_rad=float(np.arctan2(y, x)),
-                          sweep_rad=c.arc_sweep_rad, duration_s=c.duration_s / speedup, rate_hz=rate_hz)
+        return arc_through(c.start_ee_m, c.arc_sweep_rad, c.duration_s / speedup, rate_hz)
 
     def draw(self, rng: np.random.Generator) -> dict[str, float]:
         return {"mass_kg": float(rng.uniform(*self.config.heavy_mass_range_kg))}

@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pastil.policy.demonstrations import circle_arc
-from pastil.tasks.base import Q_GRIPPER_DOWN, ContactWatcher, Scene, place_end_effector, push_cost
+from pastil.tasks.base import Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, place_end_effector, push_cost
 from pastil.tasks.oracles import PDGains, TrajectoryOracle
 from pastil.tasks.push import CUBE_HALF_M, TABLE_TOP_Z_M
 
@@ -60,9 +59,7 @@ class ReuseTask:
 
     def demonstration(self, rate_hz: float = 100.0, speedup: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         c = self.config
-        x, y, z = c.start_ee_m
-        return circle_arc(radius_m=float(np.hypot(x, y)), height_m=z, start_angle_rad=float(np.arctan2(y, x)),
-                          sweep_rad=c.arc_sweep_rad, duration_s=c.duration_s / speedup, rate_hz=rate_hz)
+        return arc_through(c.start_ee_m, c.arc_sweep_rad, c.duration_s / speedup, rate_hz)
 
     def draw(self, rng: np.random.Generator) -> dict[str, float]:
         return {}
