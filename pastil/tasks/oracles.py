@@ -7,6 +7,7 @@ An oracle is a pure function of time and the end effector's translational state;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,24 +51,26 @@ class PDGains:
             raise ValueError(f"oracle axes must be three booleans (x, y, z), got {self.axes!r}")
 
 
-def pd_force(gains: PDGains, target_m: np.ndarray, target_vel_m_per_s: np.ndarray, pos_m: np.ndarray,
-             vel_m_per_s: np.ndarray) -> np.ndarray:
+def pd_force(gains: PDGains, target_m, target_vel_m_per_s, pos_m, vel_m_per_s) -> np.ndarray:
     """Saturated PD force toward a (moving) target on the selected axes.
 
     .. math:: F = \\mathrm{sat}_{F_{max}}\\big(S\\,[K (x^* - x) + D (\\dot x^* - \\dot x)]\\big)
 
-    where S selects the corrected axes and sat scales the vector down to the norm ``max_force_n``.
+    where S selects the corrected axes and sat scales the vector down to the norm ``max_force_n``. Called every
+    1 ms control step on 3-vectors, so it works on Python floats (a tenth of the time of numpy calls at this size).
 
     Returns
     -------
     force_n : ndarray, shape (3,)
     """
-    force = gains.stiffness_n_per_m * (target_m - pos_m) + gains.damping_n_s_per_m * (target_vel_m_per_s - vel_m_per_s)
-    force = np.where(gains.axes, force, 0.0)
-    norm = float(np.sqrt(force @ force))
+    k, d = gains.stiffness_n_per_m, gains.damping_n_s_per_m
+    f = [k * (target_m[i] - pos_m[i]) + d * (target_vel_m_per_s[i] - vel_m_per_s[i]) if gains.axes[i] else 0.0
+         for i in range(3)]
+    norm = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
     if norm > gains.max_force_n:
-        force = force * (gains.max_force_n / norm)
-    return force
+        scale = gains.max_force_n / norm
+        f = [fi * scale for fi in f]
+    return np.array(f)
 
 
 @dataclass(frozen=True)
@@ -78,7 +81,7 @@ class PointOracle:
     target_m: tuple[float, float, float]
 
     def __call__(self, t_s: float, pos_m: np.ndarray, vel_m_per_s: np.ndarray) -> np.ndarray:
-        return pd_force(self.gains, np.asarray(self.target_m), np.zeros(3), pos_m, vel_m_per_s)
+        return pd_force(self.gains, self.target_m, (0.0, 0.0, 0.0), pos_m, vel_m_per_s)
 
 
 @dataclass(frozen=True)
@@ -100,7 +103,7 @@ class TrajectoryOracle:
     def __call__(self, t_s: float, pos_m: np.ndarray, vel_m_per_s: np.ndarray) -> np.ndarray:
         k = int(np.searchsorted(self.t_s, t_s, side="right")) - 1
         if k >= len(self.t_s) - 1:
-            return pd_force(self.gains, self.positions_m[-1], np.zeros(3), pos_m, vel_m_per_s)
+            return pd_force(self.gains, self.positions_m[-1], (0.0, 0.0, 0.0), pos_m, vel_m_per_s)
         k = max(k, 0)
         dt = self.t_s[k + 1] - self.t_s[k]
         w = (t_s - self.t_s[k]) / dt
