@@ -353,6 +353,14 @@ def summary(path: str | os.PathLike) -> str:
         lines.append(f"  events       {_events_text(run.final.events)} (final execution)")
     for name, rec in run.evaluations.items():
         lines.append(f"  {name:<12} {_cost_text(rec.cost)}")
+    limits = [(r.index, kind, r.extras[f"limits_{kind}"]) for r in run.rounds for kind in ("nc", "corr")
+              if f"limits_{kind}" in r.extras]
+    if limits:
+        beyond = [f"{i}{'c' if kind == 'corr' else ''}" for i, kind, lim in limits if lim[0] > 1.0]
+        worst = max(lim[0] for _, _, lim in limits)
+        lines.append(f"  limits       largest joint speed {worst:.2f}x the rated limit; beyond it in "
+                     + (f"{len(beyond)} of {len(limits)} executions (rounds {' '.join(beyond)}; c = corrected)"
+                        if beyond else "no execution"))
     return "\n".join(lines)
 
 
