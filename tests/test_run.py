@@ -86,13 +86,16 @@ def test_existing_output_is_not_overwritten_without_force(lift_file, capsys):
     assert lift_file.read_bytes() == before
 
 
-def test_unstable_simulation_is_reported_with_its_round_and_no_file_is_written(tmp_path, capsys):
-    # An undamped oracle at 1e5 N/m and a human's full force spins the wrist beyond its speed limit at once.
-    code = _run(tmp_path, "--set", "task.oracle.stiffness_n_per_m=1e5", "--set", "task.oracle.damping_n_s_per_m=0",
-                "--set", "task.oracle.max_force_n=297", "--set", "policy.initial_stiffness_n_per_m=10",
-                "--set", "task.duration_s=1.5", task="push")
+def test_unstable_simulation_is_reported_with_its_round_and_no_file_is_written(tmp_path, capsys, monkeypatch):
+    # Divergence itself is detected in tests/test_controller_physics.py; here a detector that trips at 1 % of the
+    # rated joint speed stands in for it, to check what the run does with the report.
+    import pastil.run
+    from pastil.episode import SafetyLimits
+
+    monkeypatch.setattr(pastil.run, "TASK_LIMITS", SafetyLimits(joint_speed_ratio=0.01))
+    code = _run(tmp_path, task="push")
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert code == 1 and "unstable simulation" in err and "round 0, xi_corr" in err
+    assert code == 1 and "unstable simulation at t = " in err and "round 0, xi_nc" in err
     assert not any(tmp_path.iterdir())
 
 
