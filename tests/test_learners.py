@@ -67,7 +67,7 @@ def test_configs_serialise_and_override_by_name():
 
 def test_pastil_towards_correction_of_1_cm_raises_stiffness_by_25_n_per_m(setup):
     t, ref, nc, corr, policy = _triple(setup, 0.01)  # x: 1 cm back toward the reference, 2 cm away
-    u = make_learner("pastil").update(t, ref, nc, corr, policy)
+    u = make_learner("pastil", {"alpha_n_per_m2": 2500.0}).update(t, ref, nc, corr, policy)
     assert np.all(u.segment[:, 0] == Segment.TOWARDS) and np.all(u.segment[:, 1:] == Segment.NONE)
     np.testing.assert_allclose(u.dK[:, 0], 25.0)
     np.testing.assert_allclose(policy.updated(u).stiffness(t)[:, 0], 75.0, atol=1e-9)
@@ -76,7 +76,7 @@ def test_pastil_towards_correction_of_1_cm_raises_stiffness_by_25_n_per_m(setup)
 
 def test_ha_pastil_history_is_kept_per_timestep_and_updated_every_round(setup):
     t, ref, nc, corr, policy = _triple(setup, 0.01)
-    learner = make_learner("ha-pastil")
+    learner = make_learner("ha-pastil", {"alpha_n_per_m2": 2500.0})
     first = learner.update(t, ref, nc, corr, policy)
     assert np.all(first.prev_segment == Segment.UNINITIALIZED)
     np.testing.assert_array_equal(learner.state()["prev_segment"], first.segment)
@@ -117,7 +117,7 @@ def test_mean_var_mean_reference_and_inverse_variance_stiffness(setup):
     t, policy, ref, _ = setup
     corr = ref.copy()
     corr[:, 0] += 0.02
-    u = make_learner("mean-var").update(t, ref, ref, corr, policy)
+    u = make_learner("mean-var", {"stiffness_variance_n_m": 0.01}).update(t, ref, ref, corr, policy)
     new = policy.updated(u)
     # database {ref, corr}: x mean ref + 1 cm, sigma 1 cm -> K = 0.01 / (1e-4 + 1e-6); y, z agree -> 1500 N/m.
     np.testing.assert_allclose(new.stiffness(t), np.tile([0.01 / 1.01e-4, 1500.0, 1500.0], (520, 1)), atol=1e-6)

@@ -50,9 +50,11 @@ def test_rules_file_holds_hand_computed_values(outputs):
         codes = list(f["previous_codes"][()])
     i = np.argmin(np.abs(corr - 0.01))  # 1 cm beyond the reference, execution 2 cm below it
     towards, away = codes.index(1), codes.index(2)
-    assert dK[towards, i] == pytest.approx(2500.0 * (0.02 - 0.01))
-    assert dK[away, i] == pytest.approx(2500.0 * (2 * 0.02 - 0.01))
-    assert dP[away, i] == pytest.approx(0.25 * 0.01)
+    cfg = HaPastilConfig()  # the study draws the default rates
+    # Towards -> Beyond: alpha (offset - |E_r|); Away -> Beyond: alpha (2 offset - |E_r|), gamma E_r
+    assert dK[towards, i] == pytest.approx(cfg.alpha_n_per_m2 * (0.02 - 0.01))
+    assert dK[away, i] == pytest.approx(cfg.alpha_n_per_m2 * (2 * 0.02 - 0.01))
+    assert dP[away, i] == pytest.approx(cfg.gamma_ratio * cfg.beta * 0.01)
 
 
 def test_same_inputs_give_bit_identical_data():

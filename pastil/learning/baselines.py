@@ -28,6 +28,7 @@ class PositionOnlyConfig:
         Rate fraction when the history is inconsistent (|m| = 0).
     """
 
+    # chosen by `pastil tune` (docs/reproduction-notes.md, 'Hyperparameters: one tuning procedure')
     beta: float = 0.5
     none_threshold_m: float = 0.005
     consistency_decay: float = 0.5
@@ -72,14 +73,16 @@ class MeanVarConfig:
     Attributes
     ----------
     stiffness_variance_n_m : float
-        K * sigma^2 in N m: K = this / (sigma^2 + floor^2), so sigma = 1 cm gives 100 N/m (clamped to the bounds).
+        K * sigma^2 in N m: K = this / (sigma^2 + floor^2), so sigma = 1 cm gives 300 N/m at the default
+        (clamped to the bounds).
     variance_floor_m : float
         sigma_0, metres; keeps K finite where all entries agree.
     none_threshold_m : float
         Only for the logged segments; the database takes every round.
     """
 
-    stiffness_variance_n_m: float = 0.01
+    # chosen by `pastil tune` (docs/reproduction-notes.md, 'Hyperparameters: one tuning procedure')
+    stiffness_variance_n_m: float = 0.03
     variance_floor_m: float = 0.001
     none_threshold_m: float = 0.005
 

@@ -19,15 +19,16 @@ class PastilConfig:
     ----------
     alpha_n_per_m2 : float
         alpha, N/m of stiffness per metre of correction: a 1 cm Towards correction held over a region raises the
-        stiffness there by 25 N/m in one round.
+        stiffness there by alpha * 0.01 N/m in one round (10 N/m at the default).
     beta : float
         beta, dimensionless: the attractor moves by this fraction of the error (before the phase gate).
     none_threshold_m : float
         Corrections with |E_a| at or below this are None (no update).
     """
 
-    alpha_n_per_m2: float = 2500.0
-    beta: float = 0.5
+    # chosen by `pastil tune` (docs/reproduction-notes.md, 'Hyperparameters: one tuning procedure')
+    alpha_n_per_m2: float = 1000.0
+    beta: float = 2.0
     none_threshold_m: float = 0.005
 
 
