@@ -19,6 +19,7 @@ QUICK_RUNS = [("push", "ha-pastil"), ("lift", "ha-pastil"), ("reuse", "ha-pastil
 def reproduce(out: Path, *, force: bool = False, full: bool = False) -> list[Path]:
     """Run the reproduction into ``out``; print and return the files written."""
     from analysis.learning import all_figures
+    from analysis.tables import write_tables
     from pastil.dataset import rounds_table
     from pastil.learning import LEARNERS
     from pastil.run import run_file_name, run_to_file
@@ -43,7 +44,8 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False) -> list[Pat
             path, _ = run_to_file(task, learner, seed=seed, out_dir=out / "runs", force=force)
         runs.append(path)
     figures = all_figures(runs, out / "figures")
-    written += runs + figures
+    tables = write_tables(runs, out / "tables")
+    written += runs + figures + tables
     table = rounds_table(runs)
     final = table[table.label == "final"].pivot_table(index="task", columns="learner", values="cost")
     first = table[table["round"] == 0].pivot_table(index="task", columns="learner", values="cost")
@@ -52,6 +54,9 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False) -> list[Pat
         cells = [f"{l} {first.loc[task, l]:.3f} -> {final.loc[task, l]:.3f}" for l in final.columns
                  if final.loc[task, l] == final.loc[task, l]]
         print(f"  {task:<6} " + "; ".join(cells))
+    for path in tables:
+        if path.suffix == ".md":
+            print(f"\n{path.stem} (final cost over seeds):\n{path.read_text()}", end="")
     print(f"\nstudies: {out / 'studies'}\nruns:    {out / 'runs'}\nfigures: {out / 'figures'} and "
-          f"{out / 'studies' / 'figures'}")
+          f"{out / 'studies' / 'figures'}\ntables:  {out / 'tables'}")
     return written

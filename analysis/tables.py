@@ -1,0 +1,77 @@
+"""Tables 5.1-5.3 (final cost per learner, against HA-PASTIL) from run files alone, as CSV and Markdown.
+
+Columns: final cost (mean over seeds), its standard deviation (ddof = 1), percentage of HA-PASTIL's mean, the
+p-value of Welch's t-test against HA-PASTIL (unequal variances: the learners' spreads differ by an order of
+magnitude) and Cohen's d with the pooled standard deviation as effect size. "Final" is the evaluation after the
+last update (the ``final`` group of each run file).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from pastil.dataset import costs_table
+
+REFERENCE = "ha-pastil"
+#: (task, cost component) -> table name: Table 5.3 is the Reuse task's final objective.
+TABLES = {("push", "total"): "table_5_1", ("lift", "total"): "table_5_2", ("reuse", "total"): "table_5_3"}
+
+
+def final_costs(paths) -> pd.DataFrame:
+    """One row per default run: task, learner, seed and the final evaluation's cost components."""
+    df = costs_table(paths)
+    df = df[(df.label == "final") & (df.variant == "default")]
+    return df.pivot_table(index=["task", "learner", "seed"], columns="component", values="value").reset_index()
+
+
+def comparison(final: pd.DataFrame, task: str, component: str = "total") -> pd.DataFrame:
+    """Table 5.1-5.3 for one task: a row per learner, HA-PASTIL first."""
+    rows = final[final.task == task]
+    ref = rows[rows.learner == REFERENCE][component].to_numpy()
+    out = []
+    for learner, g in rows.groupby("learner", sort=False):
+        x = g[component].to_numpy()
+        row = {"learner": learner, "n_seeds": len(x), "final_cost": x.mean(),
+               "std": x.std(ddof=1) if len(x) > 1 else np.nan}
+        if ref.size:
+            row["percent_of_ha_pastil"] = 100.0 * x.mean() / ref.mean()
+            if learner != REFERENCE and len(x) > 1 and len(ref) > 1:
+                row["p_welch"] = float(stats.ttest_ind(x, ref, equal_var=False).pvalue)
+                pooled = np.sqrt(((len(x) - 1) * x.var(ddof=1) + (len(ref) - 1) * ref.var(ddof=1))
+                                 / (len(x) + len(ref) - 2))
+                row["cohens_d"] = (x.mean() - ref.mean()) / pooled if pooled > 0 else np.nan
+        out.append(row)
+    table = pd.DataFrame(out)
+    order = {name: i for i, name in enumerate((REFERENCE, "pastil", "mean-var", "position-only"))}
+    return table.sort_values("learner", key=lambda s: s.map(order).fillna(len(order))).reset_index(drop=True)
+
+
+def markdown(table: pd.DataFrame) -> str:
+    """A pipe table with four significant digits (pandas' own needs the optional tabulate package)."""
+    def cell(v):
+        return f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
+
+    lines = ["| " + " | ".join(table.columns) + " |", "|" + " --- |" * len(table.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(paths, out_dir: Path) -> list[Path]:
+    """Write every table the runs support as ``<name>.csv`` and ``<name>.md``; return the paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    final = final_costs(paths)
+    written = []
+    for (task, component), name in TABLES.items():
+        if not (final.task == task).any():
+            print(f"skip {name}: needs default {task} runs")
+            continue
+        table = comparison(final, task, component)
+        table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.6g")
+        (out_dir / f"{name}.md").write_text(markdown(table))
+        written += [out_dir / f"{name}.csv", out_dir / f"{name}.md"]
+    return written

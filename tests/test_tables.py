@@ -1,0 +1,48 @@
+"""Tables 5.1-5.3 recomputed here from the raw final costs of synthetic run files."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from analysis.tables import comparison, final_costs, write_tables
+from pastil.dataset import write_run
+from test_dataset import synthetic_run
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    rng = np.random.default_rng(5)
+    paths, costs = [], {}
+    for learner, mean in (("ha-pastil", 0.2), ("pastil", 0.3)):
+        for seed in range(4):
+            base = synthetic_run(n_rounds=1, n_samples=120, n_features=10, seed=seed)
+            total = float(mean + rng.normal(0, 0.02))
+            final = dataclasses.replace(base.final, cost={"total": total, "c_y": total / 2})
+            run = dataclasses.replace(base, task="push", learner=learner, seed=seed, final=final)
+            paths.append(write_run(out / f"{learner}_{seed}.h5", run))
+            costs.setdefault(learner, []).append(total)
+    return paths, costs
+
+
+def test_table_numbers_are_the_mean_std_welch_p_and_effect_size_of_the_raw_costs(files):
+    paths, costs = files
+    table = comparison(final_costs(paths), "push").set_index("learner")
+    ha, pa = np.array(costs["ha-pastil"]), np.array(costs["pastil"])
+    assert table.loc["pastil", "final_cost"] == pytest.approx(pa.mean())
+    assert table.loc["pastil", "std"] == pytest.approx(pa.std(ddof=1))
+    assert table.loc["pastil", "percent_of_ha_pastil"] == pytest.approx(100 * pa.mean() / ha.mean())
+    assert table.loc["pastil", "p_welch"] == pytest.approx(stats.ttest_ind(pa, ha, equal_var=False).pvalue)
+    pooled = np.sqrt((pa.var(ddof=1) + ha.var(ddof=1)) / 2)  # equal group sizes
+    assert table.loc["pastil", "cohens_d"] == pytest.approx((pa.mean() - ha.mean()) / pooled)
+    assert table.index[0] == "ha-pastil" and np.isnan(table.loc["ha-pastil"].get("p_welch", np.nan))
+
+
+def test_tables_are_written_as_csv_and_markdown_and_missing_tasks_are_named(files, tmp_path, capsys):
+    paths, _ = files
+    written = {p.name for p in write_tables(paths, tmp_path)}
+    assert written == {"table_5_1.csv", "table_5_1.md"}
+    assert "skip table_5_2: needs default lift runs" in capsys.readouterr().out
+    assert (tmp_path / "table_5_1.md").read_text().startswith("| learner | n_seeds | final_cost")
