@@ -40,9 +40,11 @@ def comparison(final: pd.DataFrame, task: str, component: str = "total") -> pd.D
         if ref.size:
             row["percent_of_ha_pastil"] = 100.0 * x.mean() / ref.mean()
             if learner != REFERENCE and len(x) > 1 and len(ref) > 1:
-                row["p_welch"] = float(stats.ttest_ind(x, ref, equal_var=False).pvalue)
                 pooled = np.sqrt(((len(x) - 1) * x.var(ddof=1) + (len(ref) - 1) * ref.var(ddof=1))
                                  / (len(x) + len(ref) - 2))
+                # without spread in either group (a deterministic task) the test and the effect size are undefined
+                spread = x.std() > 0 or ref.std() > 0
+                row["p_welch"] = float(stats.ttest_ind(x, ref, equal_var=False).pvalue) if spread else np.nan
                 row["cohens_d"] = (x.mean() - ref.mean()) / pooled if pooled > 0 else np.nan
         out.append(row)
     table = pd.DataFrame(out)

@@ -46,3 +46,12 @@ def test_tables_are_written_as_csv_and_markdown_and_missing_tasks_are_named(file
     assert written == {"table_5_1.csv", "table_5_1.md"}
     assert "skip table_5_2: needs default lift runs" in capsys.readouterr().out
     assert (tmp_path / "table_5_1.md").read_text().startswith("| learner | n_seeds | final_cost")
+
+
+def test_groups_without_spread_get_no_p_value():
+    import pandas as pd
+
+    final = pd.DataFrame({"task": "reuse", "learner": ["ha-pastil"] * 2 + ["pastil"] * 2, "seed": [0, 1, 0, 1],
+                          "total": [0.2, 0.2, 0.3, 0.3]})
+    row = comparison(final, "reuse").set_index("learner").loc["pastil"]
+    assert np.isnan(row["p_welch"]) and np.isnan(row["cohens_d"]) and row["percent_of_ha_pastil"] == pytest.approx(150)

@@ -64,3 +64,10 @@ def test_reuse_oracle_mirrors_after_the_switch():
     np.testing.assert_array_equal(t0, t1)
     np.testing.assert_allclose(after[:, 1], -before[:, 1])
     assert before[-1, 1] > 0.3 and t0[-1] == pytest.approx(5.2 / 1.5, abs=0.01)
+
+
+def test_reuse_cube_placement_is_drawn_within_its_jitter_and_differs_between_seeds():
+    task = make_task("reuse")
+    a, b = task.draw(np.random.default_rng(0)), task.draw(np.random.default_rng(1))
+    assert set(a) == {"right_dx_m", "right_dy_m", "left_dx_m", "left_dy_m"} and a != b
+    assert all(abs(v) <= task.config.cube_jitter_m for v in (*a.values(), *b.values()))

@@ -36,12 +36,15 @@ class ReuseConfig:
     oracle: PDGains = field(default_factory=lambda: PDGains(stiffness_n_per_m=400.0, damping_n_s_per_m=80.0))
     penalty: float = 0.5
     cost_weights: tuple[float, float, float] = (2.0, 1.0, 1.0)
+    cube_jitter_m: float = 0.005
 
     def __post_init__(self):
         if self.speedup <= 0:
             raise ValueError(f"speedup must be > 0, got {self.speedup}")
         if self.switch_after_rounds < 0:
             raise ValueError(f"switch_after_rounds must be >= 0, got {self.switch_after_rounds}")
+        if not 0.0 <= self.cube_jitter_m <= 0.04:
+            raise ValueError(f"cube_jitter_m must be in [0, 0.04] m, got {self.cube_jitter_m}")
 
 
 class ReuseTask:
@@ -62,7 +65,15 @@ class ReuseTask:
         return arc_through(c.start_ee_m, c.arc_sweep_rad, c.duration_s / speedup, rate_hz)
 
     def draw(self, rng: np.random.Generator) -> dict[str, float]:
-        return {}
+        """Where each cube is placed this round: offsets in X and Y, uniform within +- ``cube_jitter_m``.
+
+        The thesis's Reuse task has no random element; its repetitions differed through Gazebo's own
+        non-determinism (Appendix B.1.1). Our simulation is deterministic, so without this every seed would give
+        the same run; a few millimetres of placement, as a person re-setting the table would leave, makes seeds
+        independent repetitions.
+        """
+        j = self.config.cube_jitter_m
+        return {name: float(rng.uniform(-j, j)) for name in ("right_dx_m", "right_dy_m", "left_dx_m", "left_dy_m")}
 
     def build(self, world, draws: dict[str, float]) -> Scene:
         c = self.config
@@ -70,10 +81,12 @@ class ReuseTask:
         table = world.add_box((c.table_depth_m / 2, c.table_half_width_m, TABLE_TOP_Z_M / 2), table_centre,
                               mass_kg=0.0, rgba=(0.6, 0.45, 0.3, 1.0), fixed=True)
         z = TABLE_TOP_Z_M + CUBE_HALF_M
-        right = world.add_box((CUBE_HALF_M,) * 3, (c.cube_x_m, c.cube_abs_y_m, z), mass_kg=c.cube_mass_kg,
-                              rgba=(0.2, 0.7, 0.3, 1.0))
-        left = world.add_box((CUBE_HALF_M,) * 3, (c.cube_x_m, -c.cube_abs_y_m, z), mass_kg=c.cube_mass_kg,
-                             rgba=(0.8, 0.3, 0.2, 1.0))
+        right = world.add_box((CUBE_HALF_M,) * 3, (c.cube_x_m + draws.get("right_dx_m", 0.0),
+                                                   c.cube_abs_y_m + draws.get("right_dy_m", 0.0), z),
+                              mass_kg=c.cube_mass_kg, rgba=(0.2, 0.7, 0.3, 1.0))
+        left = world.add_box((CUBE_HALF_M,) * 3, (c.cube_x_m + draws.get("left_dx_m", 0.0),
+                                                  -c.cube_abs_y_m + draws.get("left_dy_m", 0.0), z),
+                             mass_kg=c.cube_mass_kg, rgba=(0.8, 0.3, 0.2, 1.0))
         place_end_effector(world, c.start_ee_m, Q_GRIPPER_DOWN)
         scene = Scene(bodies={"cube_right": right, "cube_left": left, "table": table}, on_step=lambda k, t, w: None)
         watchers = [ContactWatcher(right, scene.events), ContactWatcher(left, scene.events)]
