@@ -135,7 +135,7 @@ def learned_policies(paths: list[Path], out_dir: Path, learner: str = "ha-pastil
                 execs.append(f["final/xi"][()][:, dof])
                 stiff.append(f["final/stiffness"][()][:, dof])
                 names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["final/events/name"][()]]
-                events += list(zip(names, f["final/events/time_s"][()]))
+                events.append(list(zip(names, f["final/events/time_s"][()])))
         axis = style.DOF_NAMES[dof]
         for name, series, ylabel in ((traj_name, [("learned reference", refs), ("final execution", execs)],
                                       f"{axis} [m]"),
@@ -145,10 +145,15 @@ def learned_policies(paths: list[Path], out_dir: Path, learner: str = "ha-pastil
                 a = np.asarray(arrays)
                 ax.plot(t, a.mean(0), label=label)
                 ax.fill_between(t, a.mean(0) - a.std(0), a.mean(0) + a.std(0), alpha=0.25)
-            for ev, colour in (("contact_start", "green"), ("mass_change", "red"), ("contact_end", "red")):
-                times = [tt for n, tt in events if n == ev]
+            # as in the thesis: when contact is first made, when the mass changes, when contact is finally lost;
+            # each the mean over seeds of its time in the final execution
+            for ev, pick, colour, label in (("contact_start", 0, "green", "first contact"),
+                                            ("mass_change", 0, "red", "mass change"),
+                                            ("contact_end", -1, "red", "contact lost")):
+                times = [[tt for n, tt in run if n == ev][pick] for run in events if any(n == ev for n, _ in run)]
                 if times:
-                    ax.axvline(np.mean(times), color=colour, lw=0.8, ls="--", label=f"{ev} (mean)")
+                    ax.axvline(np.mean(times), color=colour, lw=0.8, ls="--" if pick == 0 else ":",
+                               label=f"{label} (mean over seeds)")
             ax.set_xlabel("t [s]")
             ax.set_ylabel(ylabel)
             ax.set_title(f"{task}: {learner}, {len(files)} seed(s)")
