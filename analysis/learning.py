@@ -1,10 +1,12 @@
 """Figures of the learning runs (chapter 5, Appendix H), drawn from run files only.
 
 - learned reference and final execution, and the learned stiffness, with the recorded events (Figs. 5.1-5.2,
-  5.5-5.6, 5.9-5.10), mean ± one standard deviation over seeds;
-- cost breakdowns per round for one learner (Figs. 5.3, 5.7, 5.11-5.12 for HA-PASTIL; H.1-H.6, H.9-H.14 for the
-  others), each component weighted as in eqs. 4.1/4.3 so the stack sums to the total;
-- learner comparisons per round (Figs. 5.4, 5.8, 5.13-5.14), mean ± one standard deviation over seeds.
+  5.5-5.6, 5.9-5.10, 5.15-5.16, 5.19, H.8), mean ± one standard deviation over seeds;
+- cost breakdowns per round for one learner (Figs. 5.3, 5.7, 5.11-5.12, 5.17, 5.20; H.1-H.6, H.9-H.14), each
+  component weighted as in eqs. 4.1/4.3 so the stack sums to the total;
+- comparisons per round, mean ± one standard deviation over seeds, of learners (Figs. 5.4, 5.8, 5.13-5.14, H.7
+  without the stiffness part, H.15 for the corrected executions) or of variants (Figs. 5.18, 5.21);
+- the learned trajectory executed with constant low, learned and constant high stiffness (Fig. 5.22).
 
 A figure whose runs are missing is skipped, with a message naming what it needs.
 """
@@ -12,6 +14,7 @@ A figure whose runs are missing is skipped, with a message naming what it needs.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -19,7 +22,9 @@ import numpy as np
 import pandas as pd
 
 from analysis import style
+from pastil import config as cfgmod
 from pastil.dataset import costs_table, open_run
+from pastil.tasks import TASKS, make_task
 
 LEARNER_ORDER = ("ha-pastil", "pastil", "position-only", "mean-var")
 
@@ -31,139 +36,259 @@ COMPONENTS = {
     ("reuse", "initial_"): ("c_y", "c_t", "c_s"),
 }
 
-#: Figure numbers: breakdowns by (task, prefix, learner), comparisons by (task, prefix).
-BREAKDOWN_FIGS = {
-    ("push", "", "ha-pastil"): "fig_5_3", ("push", "", "pastil"): "fig_H_1",
-    ("push", "", "mean-var"): "fig_H_2", ("push", "", "position-only"): "fig_H_3",
-    ("lift", "", "ha-pastil"): "fig_5_7", ("lift", "", "pastil"): "fig_H_4",
-    ("lift", "", "mean-var"): "fig_H_5", ("lift", "", "position-only"): "fig_H_6",
-    ("reuse", "initial_", "ha-pastil"): "fig_5_11", ("reuse", "", "ha-pastil"): "fig_5_12",
-    ("reuse", "initial_", "pastil"): "fig_H_9", ("reuse", "initial_", "mean-var"): "fig_H_10",
-    ("reuse", "initial_", "position-only"): "fig_H_11", ("reuse", "", "pastil"): "fig_H_12",
-    ("reuse", "", "mean-var"): "fig_H_13", ("reuse", "", "position-only"): "fig_H_14",
-}
-COMPARISON_FIGS = {("push", ""): "fig_5_4", ("lift", ""): "fig_5_8", ("reuse", "initial_"): "fig_5_13",
-                   ("reuse", ""): "fig_5_14"}
-#: (task) -> (trajectory figure, stiffness figure, DOF index plotted).
-POLICY_FIGS = {"push": ("fig_5_1", "fig_5_2", 1), "lift": ("fig_5_5", "fig_5_6", 2), "reuse": ("fig_5_9", "fig_5_10", 1)}
+
+@dataclass(frozen=True)
+class Breakdown:
+    name: str
+    task: str
+    prefix: str
+    learner: str
+    variant: str = "default"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Total cost per round of several series: learners (one variant) or variants (one learner)."""
+
+    name: str
+    task: str
+    prefix: str = ""
+    variants: tuple[str, ...] = ("default",)
+    learner: str | None = None  # None: every learner present
+    without_stiffness: bool = False
+    corrected: bool = False  # score the ξ_corr executions instead of ξ_nc
+
+
+@dataclass(frozen=True)
+class PolicyFigure:
+    trajectory: str
+    stiffness: str | None
+    task: str
+    dof: int
+    learner: str = "ha-pastil"
+    variant: str = "default"
+
+
+BREAKDOWNS = [
+    Breakdown("fig_5_3", "push", "", "ha-pastil"), Breakdown("fig_H_1", "push", "", "pastil"),
+    Breakdown("fig_H_2", "push", "", "mean-var"), Breakdown("fig_H_3", "push", "", "position-only"),
+    Breakdown("fig_5_7", "lift", "", "ha-pastil"), Breakdown("fig_H_4", "lift", "", "pastil"),
+    Breakdown("fig_H_5", "lift", "", "mean-var"), Breakdown("fig_H_6", "lift", "", "position-only"),
+    Breakdown("fig_5_11", "reuse", "initial_", "ha-pastil"), Breakdown("fig_5_12", "reuse", "", "ha-pastil"),
+    Breakdown("fig_H_9", "reuse", "initial_", "pastil"), Breakdown("fig_H_10", "reuse", "initial_", "mean-var"),
+    Breakdown("fig_H_11", "reuse", "initial_", "position-only"), Breakdown("fig_H_12", "reuse", "", "pastil"),
+    Breakdown("fig_H_13", "reuse", "", "mean-var"), Breakdown("fig_H_14", "reuse", "", "position-only"),
+    Breakdown("fig_5_17", "reuse", "", "ha-pastil", "high-initial-stiffness"),
+    Breakdown("fig_5_20", "reuse", "", "ha-pastil", "no-stiffness-learning"),
+]
+COMPARISONS = [
+    Comparison("fig_5_4", "push"), Comparison("fig_5_8", "lift"),
+    Comparison("fig_5_13", "reuse", "initial_"), Comparison("fig_5_14", "reuse"),
+    Comparison("fig_H_7", "lift", without_stiffness=True), Comparison("fig_H_15", "reuse", corrected=True),
+    Comparison("fig_5_18", "reuse", variants=("default", "high-initial-stiffness"), learner="ha-pastil"),
+    Comparison("fig_5_21", "reuse", variants=("default", "no-stiffness-learning"), learner="ha-pastil"),
+]
+POLICIES = [
+    PolicyFigure("fig_5_1", "fig_5_2", "push", 1), PolicyFigure("fig_5_5", "fig_5_6", "lift", 2),
+    PolicyFigure("fig_5_9", "fig_5_10", "reuse", 1),
+    PolicyFigure("fig_5_15", "fig_5_16", "reuse", 1, variant="high-initial-stiffness"),
+    PolicyFigure("fig_5_19", None, "reuse", 1, variant="no-stiffness-learning"),
+    PolicyFigure("fig_H_8", None, "lift", 2, learner="position-only"),
+]
+
+
+def _attrs(path: Path) -> tuple[str, str, str]:
+    with open_run(path) as f:
+        return str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"])
+
+
+def _task_config(path: Path, task: str):
+    with open_run(path) as f:
+        config = json.loads(f.attrs["config"])
+    return cfgmod.from_dict(TASKS[task][1], config["task"])
 
 
 def _weights(path: Path, task: str) -> np.ndarray:
-    with open_run(path) as f:
-        config = json.loads(f.attrs["config"])
-    return np.asarray(config["task"].get("cost_weights", (1.0, 1.0, 1.0)), float)
+    return np.asarray(getattr(_task_config(path, task), "cost_weights", (1.0, 1.0, 1.0)), float)
 
 
-def _default_runs(df: pd.DataFrame) -> pd.DataFrame:
-    return df[(df.variant == "default") & (df.label != "evaluations") & ~df.label.str.startswith("evaluations")]
+def _rounds_only(df: pd.DataFrame) -> pd.DataFrame:
+    return df[~df.label.str.startswith("evaluations")]
+
+
+def _corrected_costs(paths: list[Path]) -> pd.DataFrame:
+    """Cost of each round's ξ_corr execution, scored by the task's own cost function on the stored arrays."""
+    rows = []
+    for path in paths:
+        task_name, learner, variant = _attrs(path)
+        task = make_task(task_name, _task_config(path, task_name))
+        with open_run(path) as f:
+            t = f["t"][()]
+            seed = int(f.attrs["seed"])
+            for i in range(int(f.attrs["n_rounds"])):
+                g = f[f"round_{i:03d}"]
+                bodies = {k[: -len("_xyz_corr")]: g["extras"][k][()] for k in g["extras"] if k.endswith("_xyz_corr")}
+                cost = task.cost(t, g["xi_corr"][()], g["stiffness"][()], bodies)
+                rows += [dict(file=str(path), task=task_name, learner=learner, variant=variant, seed=seed, round=i,
+                              label=f"round_{i:03d}", component=k, value=v) for k, v in cost.items()]
+    return pd.DataFrame(rows)
+
+
+def _axes(title: str):
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.set_title(title)
+    return fig, ax
+
+
+def _finish(fig, ax, out_dir: Path, name: str, xlabel: str, ylabel: str) -> list[Path]:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return style.save(fig, out_dir, name)
 
 
 def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
     """Stacked weighted cost components per round, mean over seeds, one figure per (task, learner, cost)."""
     style.setup()
-    df = _default_runs(costs_table(paths))
+    df = _rounds_only(costs_table(paths))
     written = []
-    for (task, prefix, learner), name in BREAKDOWN_FIGS.items():
-        runs = df[(df.task == task) & (df.learner == learner)]
+    for spec in BREAKDOWNS:
+        runs = df[(df.task == spec.task) & (df.learner == spec.learner) & (df.variant == spec.variant)]
         if runs.empty:
-            print(f"skip {name}: needs default {task} runs of {learner}")
+            print(f"skip {spec.name}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
-        weights = _weights(Path(runs.file.iloc[0]), task)
-        comps = COMPONENTS[(task, prefix)]
-        fig, ax = plt.subplots(figsize=(6, 3.5))
+        weights = _weights(Path(runs.file.iloc[0]), spec.task)
+        which = f" ({'initial' if spec.prefix else 'final'} task)" if spec.task == "reuse" else ""
+        variant = "" if spec.variant == "default" else f" [{spec.variant}]"
+        fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}, {runs.seed.nunique()} seed(s)")
         bottom = None
-        for comp, w in zip(comps, weights):
-            key = comp if comp == "c_s" else prefix + comp
+        for comp, w in zip(COMPONENTS[(spec.task, spec.prefix)], weights):
+            key = comp if comp == "c_s" else spec.prefix + comp
             mean = runs[runs.component == key].groupby("round").value.mean() * w / weights.sum()
             ax.bar(mean.index, mean.values, bottom=None if bottom is None else bottom.values, label=comp)
             bottom = mean if bottom is None else bottom + mean
-        penalty = runs[runs.component == prefix + "penalty"].groupby("round").value.mean()
+        penalty = runs[runs.component == spec.prefix + "penalty"].groupby("round").value.mean()
         if not penalty.empty and penalty.any():
             ax.bar(penalty.index, penalty.values, bottom=bottom.values, label="penalty", color="0.3")
-        ax.set_xlabel("round (last: final evaluation)")
-        ax.set_ylabel("cost")
-        which = f" ({'initial' if prefix else 'final'} task)" if task == "reuse" else ""
-        ax.set_title(f"{task}{which}: {learner}, {runs.seed.nunique()} seed(s)")
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        written += style.save(fig, out_dir, name)
+        written += _finish(fig, ax, out_dir, spec.name, "round (last: final evaluation)", "cost")
     return written
 
 
 def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
-    """Total cost per round for every learner, mean ± one standard deviation over seeds."""
+    """Total cost per round of learners or variants, mean ± one standard deviation over seeds."""
     style.setup()
-    df = _default_runs(costs_table(paths))
+    df = _rounds_only(costs_table(paths))
+    corrected = None
     written = []
-    for (task, prefix), name in COMPARISON_FIGS.items():
-        runs = df[(df.task == task) & (df.component == prefix + "total")]
-        if runs.empty:
-            print(f"skip {name}: needs default {task} runs")
+    for spec in COMPARISONS:
+        if spec.corrected:
+            corrected = _corrected_costs(paths) if corrected is None else corrected
+            source = corrected
+        else:
+            source = df
+        runs = source[(source.task == spec.task) & source.variant.isin(spec.variants)] if len(source) else source
+        if spec.learner is not None and len(runs):
+            runs = runs[runs.learner == spec.learner]
+        if runs.empty or (len(spec.variants) > 1 and runs.variant.nunique() < 2):
+            print(f"skip {spec.name}: needs {'/'.join(spec.variants)} {spec.task} runs"
+                  + (f" of {spec.learner}" if spec.learner else ""))
             continue
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        for learner in [l for l in LEARNER_ORDER if l in set(runs.learner)]:
-            stats = runs[runs.learner == learner].groupby("round").value.agg(["mean", "std"]).fillna(0.0)
-            ax.errorbar(stats.index, stats["mean"], yerr=stats["std"], capsize=2, label=learner)
-        ax.set_xlabel("round (last: final evaluation)")
-        ax.set_ylabel("total cost (mean ± sd over seeds)")
-        ax.set_title(f"{task}{' ' + prefix.rstrip('_') + ' task' if prefix else ''}")
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        written += style.save(fig, out_dir, name)
+        total = runs[runs.component == spec.prefix + "total"].set_index(["file", "label"]).value
+        if spec.without_stiffness:
+            weights = _weights(Path(runs.file.iloc[0]), spec.task)
+            s = runs[runs.component == "c_s"].set_index(["file", "label"]).value
+            total = (total * weights.sum() - weights[2] * s) / (weights.sum() - weights[2])
+        table = runs.drop_duplicates(["file", "label"]).set_index(["file", "label"])[["learner", "variant", "round"]]
+        table = table.assign(value=total).reset_index()
+        series = "variant" if len(spec.variants) > 1 else "learner"
+        order = spec.variants if series == "variant" else [l for l in LEARNER_ORDER if l in set(table.learner)]
+        what = (" without the stiffness cost" if spec.without_stiffness else "") + \
+               (" of the corrected executions" if spec.corrected else "")
+        task_part = f"{spec.task} {'initial' if spec.prefix else 'final'} task" if spec.task == "reuse" else spec.task
+        fig, ax = _axes(f"{task_part}{what}")
+        for key in order:
+            stats = table[table[series] == key].groupby("round").value.agg(["mean", "std"]).fillna(0.0)
+            ax.errorbar(stats.index, stats["mean"], yerr=stats["std"], capsize=2, label=key)
+        xlabel = "round" if spec.corrected else "round (last: final evaluation)"
+        written += _finish(fig, ax, out_dir, spec.name, xlabel, "cost (mean ± sd over seeds)")
     return written
 
 
-def learned_policies(paths: list[Path], out_dir: Path, learner: str = "ha-pastil") -> list[Path]:
+def _event_lines(ax, events: list[list[tuple[str, float]]]) -> None:
+    # as in the thesis: when contact is first made, when the mass changes, when contact is finally lost; each the
+    # mean over seeds of its time in the final execution
+    for ev, pick, colour, label in (("contact_start", 0, "green", "first contact"),
+                                    ("mass_change", 0, "red", "mass change"),
+                                    ("contact_end", -1, "red", "contact lost")):
+        times = [[tt for n, tt in run if n == ev][pick] for run in events if any(n == ev for n, _ in run)]
+        if times:
+            ax.axvline(np.mean(times), color=colour, lw=0.8, ls="--" if pick == 0 else ":",
+                       label=f"{label} (mean over seeds)")
+
+
+def _band(ax, t, arrays, label):
+    a = np.asarray(arrays)
+    ax.plot(t, a.mean(0), label=label)
+    ax.fill_between(t, a.mean(0) - a.std(0), a.mean(0) + a.std(0), alpha=0.25)
+
+
+def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
     """Learned reference vs final execution, and learned stiffness, of one DOF, with the events."""
     style.setup()
     written = []
-    for task, (traj_name, stiff_name, dof) in POLICY_FIGS.items():
-        files = []
-        for path in paths:
-            with open_run(path) as f:
-                wanted = (f.attrs["task"], f.attrs["learner"], f.attrs["variant"]) == (task, learner, "default")
-                if wanted and "final/extras/xi_ref" in f:
-                    files.append(path)
+    for spec in POLICIES:
+        files = [p for p in paths if _attrs(p) == (spec.task, spec.learner, spec.variant)]
         if not files:
-            print(f"skip {traj_name}, {stiff_name}: need default {task} runs of {learner} with a final evaluation")
+            print(f"skip {spec.trajectory}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
         refs, execs, stiff, events = [], [], [], []
         for path in files:
             with open_run(path) as f:
                 t = f["t"][()]
-                refs.append(f["final/extras/xi_ref"][()][:, dof])  # the learned reference, as executed
-                execs.append(f["final/xi"][()][:, dof])
-                stiff.append(f["final/stiffness"][()][:, dof])
+                refs.append(f["final/extras/xi_ref"][()][:, spec.dof])  # the learned reference, as executed
+                execs.append(f["final/xi"][()][:, spec.dof])
+                stiff.append(f["final/stiffness"][()][:, spec.dof])
                 names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["final/events/name"][()]]
                 events.append(list(zip(names, f["final/events/time_s"][()])))
-        axis = style.DOF_NAMES[dof]
-        for name, series, ylabel in ((traj_name, [("learned reference", refs), ("final execution", execs)],
-                                      f"{axis} [m]"),
-                                     (stiff_name, [("learned stiffness", stiff)], f"K_{axis} [N/m]")):
-            fig, ax = plt.subplots(figsize=(6, 3.5))
+        axis = style.DOF_NAMES[spec.dof]
+        variant = "" if spec.variant == "default" else f" [{spec.variant}]"
+        title = f"{spec.task}: {spec.learner}{variant}, {len(files)} seed(s)"
+        figures = [(spec.trajectory, [("learned reference", refs), ("final execution", execs)], f"{axis} [m]")]
+        if spec.stiffness:
+            figures.append((spec.stiffness, [("learned stiffness", stiff)], f"K_{axis} [N/m]"))
+        for name, series, ylabel in figures:
+            fig, ax = _axes(title)
             for label, arrays in series:
-                a = np.asarray(arrays)
-                ax.plot(t, a.mean(0), label=label)
-                ax.fill_between(t, a.mean(0) - a.std(0), a.mean(0) + a.std(0), alpha=0.25)
-            # as in the thesis: when contact is first made, when the mass changes, when contact is finally lost;
-            # each the mean over seeds of its time in the final execution
-            for ev, pick, colour, label in (("contact_start", 0, "green", "first contact"),
-                                            ("mass_change", 0, "red", "mass change"),
-                                            ("contact_end", -1, "red", "contact lost")):
-                times = [[tt for n, tt in run if n == ev][pick] for run in events if any(n == ev for n, _ in run)]
-                if times:
-                    ax.axvline(np.mean(times), color=colour, lw=0.8, ls="--" if pick == 0 else ":",
-                               label=f"{label} (mean over seeds)")
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel(ylabel)
-            ax.set_title(f"{task}: {learner}, {len(files)} seed(s)")
-            ax.legend(fontsize=7)
-            fig.tight_layout()
-            written += style.save(fig, out_dir, name)
+                _band(ax, t, arrays, label)
+            _event_lines(ax, events)
+            written += _finish(fig, ax, out_dir, name, "t [s]", ylabel)
     return written
+
+
+def constant_stiffness_executions(paths: list[Path], out_dir: Path) -> list[Path]:
+    """Fig. 5.22: the learned Reuse trajectory executed with constant 50 N/m, the learned profile and 1500 N/m."""
+    style.setup()
+    files = [p for p in paths if _attrs(p) == ("reuse", "ha-pastil", "constant-stiffness-eval")]
+    if not files:
+        print("skip fig_5_22: needs constant-stiffness-eval reuse runs of ha-pastil")
+        return []
+    series: dict[str, list[np.ndarray]] = {}
+    for path in files:
+        with open_run(path) as f:
+            t = f["t"][()]
+            for label, group in (("constant 50 N/m", "evaluations/constant_50"), ("learned", "final"),
+                                 ("constant 1500 N/m", "evaluations/constant_1500")):
+                if group in f:
+                    series.setdefault(label, []).append(f[group]["xi"][()][:, 1])
+    fig, ax = _axes(f"reuse: learned trajectory at three stiffnesses, {len(files)} seed(s)")
+    for label, arrays in series.items():
+        _band(ax, t, arrays, label)
+    return _finish(fig, ax, out_dir, "fig_5_22", "t [s]", "executed y [m]")
 
 
 def all_figures(paths: list[Path], out_dir: Path) -> list[Path]:
     """Every learning figure these run files support."""
     paths = [Path(p) for p in paths]
-    return learned_policies(paths, out_dir) + cost_breakdowns(paths, out_dir) + comparisons(paths, out_dir)
+    return (learned_policies(paths, out_dir) + cost_breakdowns(paths, out_dir) + comparisons(paths, out_dir)
+            + constant_stiffness_executions(paths, out_dir))

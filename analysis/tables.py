@@ -1,4 +1,5 @@
-"""Tables 5.1-5.3 (final cost per learner, against HA-PASTIL) from run files alone, as CSV and Markdown.
+"""Tables 5.1-5.4 from run files alone, as CSV and Markdown: final cost per learner against HA-PASTIL (5.1-5.3)
+and the cost breakdown of one learned trajectory at low, learned and high stiffness (5.4).
 
 Columns: final cost (mean over seeds), its standard deviation (ddof = 1), percentage of HA-PASTIL's mean, the
 p-value of Welch's t-test against HA-PASTIL (unequal variances: the learners' spreads differ by an order of
@@ -52,6 +53,29 @@ def comparison(final: pd.DataFrame, task: str, component: str = "total") -> pd.D
     return table.sort_values("learner", key=lambda s: s.map(order).fillna(len(order))).reset_index(drop=True)
 
 
+#: Table 5.4's columns: the learned Reuse trajectory executed with constant low, the learned and constant high
+#: stiffness (the ``constant-stiffness-eval`` variant's evaluations).
+STIFFNESS_COLUMNS = {"low (50 N/m)": "evaluations/constant_50", "learned": "final",
+                     "high (1500 N/m)": "evaluations/constant_1500"}
+STIFFNESS_ROWS = ("total", "c_y", "c_t", "penalty", "c_s")
+
+
+def stiffness_comparison(paths, task: str = "reuse", learner: str = REFERENCE) -> pd.DataFrame:
+    """Table 5.4: mean and standard deviation over seeds of each cost component, per stiffness column."""
+    df = costs_table(paths)
+    df = df[(df.task == task) & (df.learner == learner) & (df.variant == "constant-stiffness-eval")]
+    rows = []
+    for component in STIFFNESS_ROWS:
+        row = {"component": component}
+        for column, label in STIFFNESS_COLUMNS.items():
+            x = df[(df.label == label) & (df.component == component)].value.to_numpy()
+            row[f"{column} mean"] = x.mean() if x.size else np.nan
+            row[f"{column} sd"] = x.std(ddof=1) if x.size > 1 else np.nan
+        row["n_seeds"] = int(df[(df.label == "final") & (df.component == component)].seed.nunique())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def markdown(table: pd.DataFrame) -> str:
     """A pipe table with four significant digits (pandas' own needs the optional tabulate package)."""
     def cell(v):
@@ -76,4 +100,10 @@ def write_tables(paths, out_dir: Path) -> list[Path]:
         table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.6g")
         (out_dir / f"{name}.md").write_text(markdown(table))
         written += [out_dir / f"{name}.csv", out_dir / f"{name}.md"]
-    return written
+    table = stiffness_comparison(paths)
+    if table.n_seeds.max() == 0:
+        print("skip table_5_4: needs constant-stiffness-eval reuse runs of ha-pastil")
+        return written
+    table.to_csv(out_dir / "table_5_4.csv", index=False, float_format="%.6g")
+    (out_dir / "table_5_4.md").write_text(markdown(table))
+    return written + [out_dir / "table_5_4.csv", out_dir / "table_5_4.md"]

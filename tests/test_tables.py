@@ -44,7 +44,8 @@ def test_tables_are_written_as_csv_and_markdown_and_missing_tasks_are_named(file
     paths, _ = files
     written = {p.name for p in write_tables(paths, tmp_path)}
     assert written == {"table_5_1.csv", "table_5_1.md"}
-    assert "skip table_5_2: needs default lift runs" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "skip table_5_2: needs default lift runs" in out and "skip table_5_4" in out
     assert (tmp_path / "table_5_1.md").read_text().startswith("| learner | n_seeds | final_cost")
 
 
@@ -55,3 +56,26 @@ def test_groups_without_spread_get_no_p_value():
                           "total": [0.2, 0.2, 0.3, 0.3]})
     row = comparison(final, "reuse").set_index("learner").loc["pastil"]
     assert np.isnan(row["p_welch"]) and np.isnan(row["cohens_d"]) and row["percent_of_ha_pastil"] == pytest.approx(150)
+
+
+def test_table_5_4_averages_each_stiffness_evaluation_over_seeds(tmp_path):
+    from analysis.tables import stiffness_comparison
+
+    paths, totals = [], {"evaluations/constant_50": [], "final": [], "evaluations/constant_1500": []}
+    for seed in range(3):
+        base = synthetic_run(n_rounds=1, n_samples=120, n_features=10, seed=seed)
+        cost = lambda v: {"total": v, "c_y": v / 2, "c_t": 0.1, "penalty": 0.0, "c_s": v / 4}  # noqa: E731
+        low, learned, high = 0.15 + 0.01 * seed, 0.14 + 0.02 * seed, 0.28
+        evaluations = {"constant_50": dataclasses.replace(base.final, cost=cost(low)),
+                       "constant_1500": dataclasses.replace(base.final, cost=cost(high))}
+        run = dataclasses.replace(base, task="reuse", learner="ha-pastil", variant="constant-stiffness-eval",
+                                  seed=seed, final=dataclasses.replace(base.final, cost=cost(learned)),
+                                  evaluations=evaluations)
+        paths.append(write_run(tmp_path / f"run_{seed}.h5", run))
+        for label, v in zip(totals, (low, learned, high)):
+            totals[label].append(v)
+    table = stiffness_comparison(paths).set_index("component")
+    assert table.loc["total", "learned mean"] == pytest.approx(np.mean(totals["final"]))
+    assert table.loc["total", "learned sd"] == pytest.approx(np.std(totals["final"], ddof=1))
+    assert table.loc["c_s", "high (1500 N/m) mean"] == pytest.approx(0.07)
+    assert table.loc["total", "low (50 N/m) mean"] == pytest.approx(0.16) and table.n_seeds.max() == 3
