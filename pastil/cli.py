@@ -79,7 +79,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from analysis.learning import all_figures
+    from analysis.figures import all_figures
+    from analysis.tables import write_tables
     from pastil.dataset import open_run
 
     runs = []
@@ -92,7 +93,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         runs.append(path)
     if not runs:
         raise PastilError(f"no complete run files under {args.data}")
-    for path in all_figures(runs, args.out):
+    for path in all_figures(runs, args.out) + write_tables(runs, args.out):
         print(path)
     return 0
 
@@ -166,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     run.set_defaults(func=_cmd_run)
 
-    figures = sub.add_parser("figures", help="draw the learning figures from the run files under a folder")
+    figures = sub.add_parser("figures", help="draw the figures and tables of the run files under a folder")
     figures.add_argument("data", type=Path, help="folder searched recursively for run files")
     figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures", help="output folder")
     figures.set_defaults(func=_cmd_figures)

@@ -117,3 +117,10 @@ def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, 
         assert stacked == pytest.approx(c["total"], rel=1e-12)
     written = {p.name for p in all_figures([lift_file], tmp_path)}
     assert {"fig_5_5.png", "fig_5_6.pdf", "fig_5_7.png", "fig_5_8.png"} <= written
+
+
+def test_figures_command_draws_setup_and_learning_figures_from_a_folder(lift_file, tmp_path, capsys):
+    assert main(["figures", str(lift_file.parent), "--out", str(tmp_path)]) == 0
+    written = set(capsys.readouterr().out.split())
+    for name in ("fig_3_1.png", "fig_4_5.png", "fig_5_5.png", "fig_5_7.pdf", "table_5_2.md"):
+        assert str(tmp_path / name) in written
