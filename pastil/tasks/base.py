@@ -42,39 +42,59 @@ def place_end_effector(world, position_m, quat_xyzw) -> np.ndarray:
 
 @dataclass
 class Scene:
-    """The bodies of one episode and the events seen while it ran.
+    """The bodies of one episode, what watches them, and the events seen while it ran.
 
     Attributes
     ----------
     bodies : dict of str to int
         Body ids whose positions the episode logs (name -> id).
+    watchers : list of callable
+        Each ``watcher(k, t_s, world, events)`` is called after every control step, in order.
     events : list of (str, float)
         ``(name, time_s)`` in the order they happened.
-    on_step : callable
-        ``on_step(k, t_s, world)``, called after each control step.
     """
 
     bodies: dict[str, int]
-    on_step: Callable[[int, float, Any], None]
+    watchers: list[Callable[[int, float, Any, list], None]] = field(default_factory=list)
     events: list[tuple[str, float]] = field(default_factory=list)
+
+    def on_step(self, k: int, t_s: float, world) -> None:
+        """What :func:`pastil.episode.execute` calls after control step ``k``."""
+        for watch in self.watchers:
+            watch(k, t_s, world, self.events)
 
 
 class ContactWatcher:
     """Notes when contact between the robot and a body begins and ends (``contact_start``/``contact_end``)."""
 
-    def __init__(self, body: int, events: list[tuple[str, float]], every_steps: int = 10):
+    def __init__(self, body: int, every_steps: int = 10):
         self.body = body
-        self.events = events
         self.every_steps = every_steps
         self.touching = False
 
-    def __call__(self, k: int, t_s: float, world) -> None:
+    def __call__(self, k: int, t_s: float, world, events: list) -> None:
         if k % self.every_steps:
             return
         touching = world.in_contact(world.robot, self.body)
         if touching != self.touching:
-            self.events.append(("contact_start" if touching else "contact_end", t_s))
+            events.append(("contact_start" if touching else "contact_end", t_s))
             self.touching = touching
+
+
+class MassChange:
+    """Sets a body's mass once, at the first step where ``condition(t_s, world)`` holds (``mass_change``)."""
+
+    def __init__(self, body: int, mass_kg: float, condition: Callable[[float, Any], bool]):
+        self.body = body
+        self.mass_kg = mass_kg
+        self.condition = condition
+        self.done = False
+
+    def __call__(self, k: int, t_s: float, world, events: list) -> None:
+        if not self.done and self.condition(t_s, world):
+            world.set_mass(self.body, self.mass_kg)
+            events.append(("mass_change", t_s))
+            self.done = True
 
 
 class Task(Protocol):

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pastil.policy.demonstrations import circle_arc
-from pastil.tasks.base import (Q_GRIPPER_DOWN, Scene, check_mass_range, place_end_effector, stiffness_cost,
-                               weighted_total)
+from pastil.tasks.base import (Q_GRIPPER_DOWN, MassChange, Scene, check_mass_range, place_end_effector,
+                               stiffness_cost, weighted_total)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 
@@ -64,18 +64,8 @@ class LiftTask:
         below = start - np.array([0.0, 0.0, c.box_half_m + 0.01])
         box = world.add_box((c.box_half_m,) * 3, below, mass_kg=c.box_mass_kg, rgba=(0.2, 0.4, 0.8, 1.0))
         world.attach_to_end_effector(box)
-        scene = Scene(bodies={"box": box}, on_step=lambda k, t, w: None)
-        changed = False
-
-        def on_step(k: int, t_s: float, w) -> None:
-            nonlocal changed
-            if not changed and t_s >= c.mass_change_s:
-                w.set_mass(box, draws["mass_kg"])
-                scene.events.append(("mass_change", t_s))
-                changed = True
-
-        scene.on_step = on_step
-        return scene
+        return Scene(bodies={"box": box},
+                     watchers=[MassChange(box, draws["mass_kg"], lambda t_s, w: t_s >= c.mass_change_s)])
 
     def oracle(self, round_index: int) -> PointOracle:
         return PointOracle(self.config.oracle, (0.0, 0.0, self.config.height_m))

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, check_mass_range,
+from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, MassChange, Scene, arc_through, check_mass_range,
                                place_end_effector, push_cost)
 from pastil.tasks.oracles import PDGains, PointOracle
 
@@ -71,20 +71,8 @@ class PushTask:
                               mass_kg=0.0, rgba=(0.6, 0.45, 0.3, 1.0), fixed=True)
         cube = world.add_box((CUBE_HALF_M,) * 3, c.cube_start_m, mass_kg=c.cube_mass_kg, rgba=(0.2, 0.7, 0.3, 1.0))
         place_end_effector(world, c.start_ee_m, Q_GRIPPER_DOWN)
-        scene = Scene(bodies={"cube": cube, "table": table}, on_step=lambda k, t, w: None)
-        contact = ContactWatcher(cube, scene.events)
-        heavy = False
-
-        def on_step(k: int, t_s: float, w) -> None:
-            nonlocal heavy
-            contact(k, t_s, w)
-            if not heavy and w.body_position(cube)[1] > c.mass_line_y_m:
-                w.set_mass(cube, draws["mass_kg"])
-                scene.events.append(("mass_change", t_s))
-                heavy = True
-
-        scene.on_step = on_step
-        return scene
+        crossed = MassChange(cube, draws["mass_kg"], lambda t_s, w: w.body_position(cube)[1] > c.mass_line_y_m)
+        return Scene(bodies={"cube": cube, "table": table}, watchers=[ContactWatcher(cube), crossed])
 
     def oracle(self, round_index: int) -> PointOracle:
         return PointOracle(self.config.oracle, self.config.oracle_target_m)

@@ -88,10 +88,8 @@ class ReuseTask:
                                                   -c.cube_abs_y_m + draws.get("left_dy_m", 0.0), z),
                              mass_kg=c.cube_mass_kg, rgba=(0.8, 0.3, 0.2, 1.0))
         place_end_effector(world, c.start_ee_m, Q_GRIPPER_DOWN)
-        scene = Scene(bodies={"cube_right": right, "cube_left": left, "table": table}, on_step=lambda k, t, w: None)
-        watchers = [ContactWatcher(right, scene.events), ContactWatcher(left, scene.events)]
-        scene.on_step = lambda k, t, w: [watch(k, t, w) for watch in watchers]
-        return scene
+        return Scene(bodies={"cube_right": right, "cube_left": left, "table": table},
+                     watchers=[ContactWatcher(right), ContactWatcher(left)])
 
     def oracle_trajectory(self, round_index: int) -> tuple[np.ndarray, np.ndarray]:
         """The oracle's desired positions (N, 3) and their times: the demonstration sped up, mirrored after the
