@@ -32,10 +32,9 @@ def test_run_file_holds_every_round_and_the_learner_update_is_the_weight_change(
     for rnd in rec.rounds:
         # Algorithm 1: the stored weights are the previous ones plus the stored increments (clamped for K).
         np.testing.assert_allclose(rnd.w_p, w_p + rnd.dw_p, atol=1e-12)
-        assert np.all(rnd.w_k >= 10.0 - 1e-9) and np.all(rnd.w_k <= 1500.0 + 1e-9)
+        np.testing.assert_allclose(rnd.w_k, np.clip(w_k + rnd.dw_k, 10.0, 1500.0), atol=1e-12)
         assert rnd.xi_ref.shape == rnd.xi_nc.shape == rnd.xi_corr.shape == (100, 6)
-        assert rnd.draws["mass_kg"] >= 2.0 and ("mass_change", pytest.approx(1.6, abs=0.002)) in rnd.events or \
-            all(e != "mass_change" for e, _ in rnd.events)
+        assert 2.0 <= rnd.draws["mass_kg"] <= 3.0  # drawn even though these 1 s episodes end before 1.6 s
         w_k, w_p = rnd.w_k, rnd.w_p
     # the round's stiffness is the one the previous weights gave
     np.testing.assert_allclose(rec.rounds[1].stiffness, np.clip(rec.features @ rec.rounds[0].w_k, 10, 1500),

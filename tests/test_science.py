@@ -4,7 +4,6 @@ Shortened (fewer rounds, fewer seeds) to stay within a minute; `pastil run` with
 """
 
 import numpy as np
-import pytest
 
 from pastil.run import resolve_config, run_experiment
 
