@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -11,26 +10,17 @@ from pastil.episode import execute
 from pastil.provenance import atomic_h5, stamp
 from pastil.sim import panda
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, reference_trajectory, start_world, stiffness
+from pastil.tasks.oracles import PDGains, PointOracle
 
 SCHEMA_VERSION = 1
 
 
-@dataclass(frozen=True)
-class PointOracle:
-    """A PD 'human' pulling the end effector toward ``target_m``: f = kp (target − x) − kd ẋ, |f| ≤ max_force_n."""
-
-    target_m: tuple = (0.6, 0.0, 0.45)
-    kp_n_per_m: float = 300.0
-    kd_ns_per_m: float = 30.0
-    max_force_n: float = 100.0
-
-    def __call__(self, t_s: float, ee_pos: np.ndarray, ee_vel: np.ndarray) -> np.ndarray:
-        f = self.kp_n_per_m * (np.asarray(self.target_m) - ee_pos) - self.kd_ns_per_m * ee_vel
-        norm = np.linalg.norm(f)
-        return f if norm <= self.max_force_n else f * (self.max_force_n / norm)
+#: The Appendix B.2 teacher: a PD pull toward [0.6, 0, 0.45] m, the same oracle the tasks use.
+ORACLE = PointOracle(PDGains(stiffness_n_per_m=300.0, damping_n_s_per_m=30.0, max_force_n=100.0),
+                     (0.6, 0.0, 0.45))
 
 
-def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle = PointOracle()) -> dict:
+def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle = ORACLE) -> dict:
     """The trajectory without and with the oracle, each in a freshly built world."""
     ref = reference_trajectory(n_steps)
     records = {}
@@ -55,12 +45,12 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
     """Write ``<out_dir>/oracle.h5`` and Fig. B.3; return the paths."""
     from analysis.controller import fig_B_3
 
-    oracle = PointOracle()
+    oracle = ORACLE
     data = simulate(n_steps=n_steps, gui=gui, oracle=oracle)
     path = Path(out_dir) / "oracle.h5"
     config = {"study": "oracle", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
-              "oracle": {"target_m": list(oracle.target_m), "kp_n_per_m": oracle.kp_n_per_m,
-                         "kd_ns_per_m": oracle.kd_ns_per_m, "max_force_n": oracle.max_force_n}}
+              "oracle": {"target_m": list(oracle.target_m), "kp_n_per_m": oracle.gains.stiffness_n_per_m,
+                         "kd_ns_per_m": oracle.gains.damping_n_s_per_m, "max_force_n": oracle.gains.max_force_n}}
     with atomic_h5(path, force=force) as f:
         stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
         for name, value in data.items():
