@@ -115,13 +115,42 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from pastil.sweep import PRESETS, Block, Grid, load_grid, run_sweep
+
+    flags = {k: getattr(args, k) for k in ("tasks", "learners", "variants", "seeds") if getattr(args, k)}
+    if args.preset and args.grid:
+        raise ValueError("give --preset or --grid, not both")
+    if (args.preset or args.grid) and flags:
+        raise ValueError(f"--{'/--'.join(flags)} cannot change a preset or grid file; use --set and --rounds")
+    if args.preset:
+        if args.preset not in PRESETS:
+            raise ValueError(f"unknown preset {args.preset!r}; expected one of: {', '.join(PRESETS)}")
+        grid = PRESETS[args.preset]
+    elif args.grid:
+        grid = load_grid(args.grid)
+    elif "tasks" not in flags:
+        raise ValueError("give --preset NAME, --grid FILE, or --tasks (with --learners, --variants, --seeds)")
+    else:
+        grid = Grid((Block(**flags),))
+    summary = run_sweep(grid.with_overrides(args.set, args.rounds), args.out, workers=args.workers,
+                        scheduler=args.scheduler, scheduler_timeout_s=args.scheduler_timeout, force=args.force)
+    if summary.interrupted:
+        print(f"pastil: interrupted; {summary.done} runs written this time, {summary.pending} not run; "
+              f"rerun the same command to resume", file=sys.stderr)
+        return 130
+    print("\n".join(summary.lines()))
+    return 1 if summary.failed else 0
+
+
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from pastil.dataset import summary
+    from pastil.sweep.manifest import summary as sweep_summary
 
     status = 0
     for i, path in enumerate(args.files):
         try:
-            text = summary(path)
+            text = sweep_summary(path) if path.is_dir() else summary(path)
         except PastilError as exc:
             # one bad file among many is reported and the others still shown
             print(f"pastil: error: {exc}", file=sys.stderr)
@@ -192,8 +221,29 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
     reproduce.set_defaults(func=_cmd_reproduce)
 
-    inspect = sub.add_parser("inspect", help="summarise run files (task, learner, seed, rounds, costs, events)")
-    inspect.add_argument("files", nargs="+", type=Path, metavar="FILE", help="run files (.h5)")
+    sweep = sub.add_parser("sweep", help="a grid of runs on all cores or a Dask cluster; resumable",
+                           description="Runs tasks x learners x variants x seeds; a rerun skips complete files.")
+    sweep.add_argument("--preset", help="a named grid: thesis (chapter 5 and the 5.3.3 ablations) or quick")
+    sweep.add_argument("--grid", type=Path, metavar="FILE", help="a TOML grid file (see docs/reproduction-notes.md)")
+    sweep.add_argument("--tasks", help=f"comma-separated, or all ({', '.join(TASKS)})")
+    sweep.add_argument("--learners", help=f"comma-separated, or all (default; {', '.join(LEARNERS)})")
+    sweep.add_argument("--variants", help=f"comma-separated, or all (default: default; {', '.join(VARIANTS)})")
+    sweep.add_argument("--seeds", help="seeds and ranges, e.g. 0-19 or 0,3,5-7 (default 0)")
+    sweep.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
+    sweep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override one setting of every run, e.g. task.duration_s=1.0")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on a Dask cluster (tcp://host:8786), or 'local' for an embedded LocalCluster")
+    sweep.add_argument("--scheduler-timeout", type=float, default=5.0, metavar="S",
+                       help="seconds to wait for the scheduler to answer (default 5)")
+    sweep.add_argument("--out", type=Path, default=DEFAULT_OUT / "sweep", help="sweep directory")
+    sweep.add_argument("--force", action="store_true",
+                       help="replace another sweep's manifest and overwrite run files of another configuration")
+    sweep.set_defaults(func=_cmd_sweep)
+
+    inspect = sub.add_parser("inspect", help="summarise run files, or a sweep directory's manifest")
+    inspect.add_argument("files", nargs="+", type=Path, metavar="FILE", help="run files (.h5) or sweep directories")
     inspect.set_defaults(func=_cmd_inspect)
     return parser
 

@@ -1,0 +1,16 @@
+"""Sweeps: a grid of learning runs on all local cores or a Dask cluster, resumable, bit-identical either way.
+
+``grid`` (what to run, presets), ``executor`` (where: process pool or Dask, the worker function), ``manifest``
+(the sweep directory's index), ``driver`` (submit, write results as they arrive, resume, Ctrl-C).
+
+Examples
+--------
+>>> from pastil.sweep import PRESETS, run_sweep                      # doctest: +SKIP
+>>> summary = run_sweep(PRESETS["quick"], "data/quick", workers=2)   # doctest: +SKIP
+"""
+
+from pastil.sweep.driver import RUNS, Summary, run_sweep
+from pastil.sweep.grid import PRESETS, Block, Grid, RunSpec, load_grid, parse_seeds, resolve_runs
+
+__all__ = ["PRESETS", "RUNS", "Block", "Grid", "RunSpec", "Summary", "load_grid", "parse_seeds", "resolve_runs",
+           "run_sweep"]

@@ -1,0 +1,165 @@
+"""Where the runs of a sweep execute: a local process pool or a Dask cluster, both as ``concurrent.futures``.
+
+Workers only compute: :func:`run_one` returns the :class:`~pastil.records.RunRecord` (or the reason it failed)
+and the driver writes every file, so an HDF5 file is never written by two processes. Every PyBullet world is
+built and destroyed inside one execution (``pastil.sim.world.World``), so each worker has its own DIRECT client.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import logging
+import multiprocessing
+import os
+import resource
+import signal
+import socket
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any, Iterator
+
+from pastil.errors import PastilError
+from pastil.sweep.grid import RunSpec
+
+__all__ = ["Outcome", "Backend", "run_one", "open_backend", "INSTALL_HINT"]
+
+INSTALL_HINT = "pip install 'pastil[cluster]'"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a worker sends back for one run: the record, or the reason it failed, and what it cost.
+
+    Attributes
+    ----------
+    record : RunRecord or None
+        None when the run failed.
+    reason : str
+        Empty on success; otherwise the error's class and message (e.g. the unstable round and time).
+    wall_s : float
+        Wall time of the run in the worker.
+    peak_rss_mb : float
+        Peak resident memory of the worker process so far (``getrusage``), in MB.
+    worker : str
+        ``host:pid`` of the worker.
+    """
+
+    key: str
+    record: Any
+    reason: str
+    wall_s: float
+    peak_rss_mb: float
+    worker: str
+
+
+def run_one(spec: RunSpec) -> Outcome:
+    """Run one spec of a sweep (in a worker); an error of the run becomes a failed :class:`Outcome`."""
+    from pastil.run import run_experiment
+
+    start = time.perf_counter()
+    record, reason = None, ""
+    try:
+        record = run_experiment(spec.task, spec.learner, spec.cfg, spec.seed, variant=spec.variant)
+    except Exception as exc:  # a failed run is data for the summary, never the end of the sweep
+        reason = f"{type(exc).__name__}: {exc}"
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+    return Outcome(spec.key, record, reason, time.perf_counter() - start, peak_mb,
+                   f"{socket.gethostname()}:{os.getpid()}")
+
+
+def _init_local_worker(parent_pid: int) -> None:
+    # Ctrl-C is the driver's to handle (it cancels and stops the pool); a worker whose driver died (kill -9)
+    # exits instead of computing results nobody will read.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+class Backend:
+    """An executor and how to submit a run to it, stop it at once, and describe it."""
+
+    def __init__(self, executor: concurrent.futures.Executor, description: str, *, dask: bool = False):
+        self.executor = executor
+        self.description = description
+        self.dask = dask
+
+    def submit(self, spec: RunSpec) -> concurrent.futures.Future:
+        if self.dask:
+            # the key names the run exactly (config hash included), so Dask's de-duplication never merges two runs
+            return self.executor.submit(run_one, spec, key=spec.key)
+        return self.executor.submit(run_one, spec)
+
+    def stop_now(self) -> None:
+        """Cancel pending runs and stop running ones (after Ctrl-C); their results are not wanted."""
+        if self.dask:
+            self.executor.shutdown(wait=False)  # cancels its futures on the cluster
+            return
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        # ProcessPoolExecutor lets running tasks finish before its workers exit; terminate them instead
+        for proc in list((getattr(self.executor, "_processes", None) or {}).values()):
+            proc.terminate()
+
+
+@contextlib.contextmanager
+def open_backend(workers: int | None = None, scheduler: str | None = None, *,
+                 timeout_s: float = 5.0) -> Iterator[Backend]:
+    """The executor of a sweep.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local processes (default: one per core); with ``scheduler="local"`` the LocalCluster's workers.
+    scheduler : str, optional
+        None for a local process pool; ``"local"`` for an embedded Dask ``LocalCluster`` (processes, one thread
+        each); otherwise a Dask scheduler address (``tcp://host:8786``).
+    timeout_s : float
+        How long to try to reach a remote scheduler.
+
+    Raises
+    ------
+    pastil.errors.PastilError
+        Dask is not installed (the message says how to install it), or the scheduler does not answer.
+    """
+    workers = workers or os.cpu_count() or 1
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    if scheduler is None:
+        pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_local_worker, initargs=(os.getpid(),))
+        try:
+            yield Backend(pool, f"{workers} local worker process{'es' if workers > 1 else ''}")
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise PastilError(f"--scheduler needs Dask distributed, which is not installed: {INSTALL_HINT}") from None
+    with contextlib.ExitStack() as stack:
+        if scheduler == "local":
+            cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                       dashboard_address=None, silence_logs=logging.ERROR))
+            client = stack.enter_context(Client(cluster))
+            description = f"a Dask LocalCluster of {workers} worker process{'es' if workers > 1 else ''}"
+        else:
+            try:
+                client = Client(scheduler, timeout=timeout_s)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise PastilError(f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s "
+                                  f"({type(exc).__name__}); is `dask scheduler` running there?") from None
+            stack.enter_context(client)
+            n = sum(client.nthreads().values())
+            description = f"the Dask scheduler at {scheduler} ({n} worker thread{'s' if n != 1 else ''} now)"
+        executor = client.get_executor()
+        try:
+            yield Backend(executor, description, dask=True)
+        finally:
+            executor.shutdown(wait=False)

@@ -1,0 +1,131 @@
+"""The manifest of a sweep directory (``DIR/manifest.json``) and its failures file (``DIR/failures.csv``).
+
+The manifest holds the grid, one entry per resolved run (file, identity, config hash, status and what it cost),
+the pastil version, and the creation and update times. It is rewritten atomically (temporary file + ``os.replace``)
+each time a run finishes, so it is always a whole JSON document; the run files stay the truth about completeness
+(a rerun re-checks them), the manifest is their index.
+"""
+
+from __future__ import annotations
+
+import collections
+import csv
+import datetime as _dt
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any, Iterable
+
+from pastil import __version__
+from pastil.errors import PastilError
+
+__all__ = ["MANIFEST", "FAILURES", "KIND", "SCHEMA_VERSION", "grid_hash", "new", "load", "save",
+           "write_failures", "summary"]
+
+MANIFEST = "manifest.json"
+FAILURES = "failures.csv"
+KIND = "pastil-sweep"
+SCHEMA_VERSION = 1
+#: Statuses of a run in the manifest.
+PENDING, DONE, FAILED = "pending", "done", "failed"
+
+
+def now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def grid_hash(keys: Iterable[str]) -> str:
+    """Identity of a sweep: the SHA-256 (16 hex digits) of its sorted run keys (config hashes included)."""
+    return hashlib.sha256("\n".join(sorted(keys)).encode()).hexdigest()[:16]
+
+
+def new(grid: dict[str, Any], runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """A fresh manifest for ``grid`` whose ``runs`` entries have at least ``key`` and ``file``."""
+    stamp = now()
+    return {"kind": KIND, "schema_version": SCHEMA_VERSION, "pastil_version": __version__,
+            "created_utc": stamp, "updated_utc": stamp, "grid": grid,
+            "grid_hash": grid_hash(r["key"] for r in runs), "runs": runs}
+
+
+def load(folder: str | os.PathLike) -> dict[str, Any] | None:
+    """The manifest of ``folder``, or None if it has none.
+
+    Raises
+    ------
+    pastil.errors.PastilError
+        The file is not a sweep manifest or is of a newer version.
+    """
+    path = Path(folder) / MANIFEST
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise PastilError(f"{path}: not a readable sweep manifest ({type(exc).__name__})") from None
+    if not isinstance(data, dict) or data.get("kind") != KIND:
+        raise PastilError(f"{path}: not a pastil sweep manifest (no kind={KIND!r})")
+    if int(data.get("schema_version", 0)) > SCHEMA_VERSION:
+        raise PastilError(f"{path}: manifest version {data['schema_version']}, this pastil reads 1..{SCHEMA_VERSION}")
+    return data
+
+
+def save(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path:
+    """Write the manifest atomically (temporary file, fsync, rename) with ``updated_utc`` set to now."""
+    path = Path(folder) / MANIFEST
+    manifest["updated_utc"] = now()
+    tmp = path.with_name(f".{MANIFEST}.partial-{os.getpid()}")
+    with open(tmp, "w") as fh:
+        json.dump(manifest, fh, indent=1)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    return path
+
+
+def write_failures(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path | None:
+    """``failures.csv`` (file, task, learner, variant, seed, reason) of the failed runs; removed when none."""
+    path = Path(folder) / FAILURES
+    failed = [r for r in manifest["runs"] if r["status"] == FAILED]
+    if not failed:
+        path.unlink(missing_ok=True)
+        return None
+    tmp = path.with_name(f".{FAILURES}.partial-{os.getpid()}")
+    with open(tmp, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["file", "task", "learner", "variant", "seed", "reason"])
+        for r in failed:
+            writer.writerow([r["file"], r["task"], r["learner"], r["variant"], r["seed"], r["reason"]])
+    os.replace(tmp, path)
+    return path
+
+
+def summary(folder: str | os.PathLike) -> str:
+    """A few lines for ``pastil inspect DIR``: the sweep, counts by status, per task and learner, failures."""
+    manifest = load(folder)
+    if manifest is None:
+        raise PastilError(f"{folder}: no {MANIFEST}; not a sweep directory (pass run files to inspect them)")
+    runs = manifest["runs"]
+    counts = collections.Counter(r["status"] for r in runs)
+    lines = [
+        str(folder),
+        f"  sweep        {len(runs)} runs in {len(manifest['grid']['block'])} block(s), grid {manifest['grid_hash']}, "
+        f"pastil {manifest['pastil_version']}",
+        f"  written      created {manifest['created_utc']}, updated {manifest['updated_utc']}",
+        "  status       " + ", ".join(f"{counts.get(s, 0)} {s}" for s in (DONE, FAILED, PENDING)),
+    ]
+    table = collections.defaultdict(collections.Counter)
+    for r in runs:
+        table[(r["task"], r["learner"])][r["status"]] += 1
+    width = max(len(f"{t} / {l}") for t, l in table)
+    lines.append("  per task / learner (done/failed/pending):")
+    lines += [f"    {f'{t} / {l}':<{width}}  {c[DONE]}/{c[FAILED]}/{c[PENDING]}" for (t, l), c in table.items()]
+    done = [r for r in runs if r["status"] == DONE and r.get("size_bytes")]
+    if done:
+        lines.append(f"  data         {sum(r['size_bytes'] for r in done) / 1e6:.1f} MB in {len(done)} files under "
+                     f"{Path(folder) / 'runs'}")
+    failed = [r for r in runs if r["status"] == FAILED]
+    if failed:
+        lines.append(f"  failures     (also in {Path(folder) / FAILURES})")
+        lines += [f"    {r['file']}: {r['reason']}" for r in failed]
+    return "\n".join(lines)
