@@ -173,6 +173,19 @@ class World:
         """Whether the two bodies touch after the last step."""
         return len(p.getContactPoints(body_a, body_b, physicsClientId=self._c)) > 0
 
+    def render(self, target_m, distance_m: float, yaw_deg: float, pitch_deg: float, width: int = 640,
+               height: int = 480) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the scene from a camera orbiting ``target_m``.
+
+        PyBullet's TinyRenderer (CPU, works in DIRECT mode), vertical field of view 50°.
+        """
+        c = self._c
+        view = p.computeViewMatrixFromYawPitchRoll([float(x) for x in target_m], float(distance_m), float(yaw_deg),
+                                                   float(pitch_deg), 0.0, 2, physicsClientId=c)
+        projection = p.computeProjectionMatrixFOV(50.0, width / height, 0.05, 10.0, physicsClientId=c)
+        image = p.getCameraImage(width, height, view, projection, renderer=p.ER_TINY_RENDERER, physicsClientId=c)
+        return np.reshape(np.asarray(image[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+
     # -- robot ----------------------------------------------------------------------------------------------
     def set_gripper(self, width_m: float) -> None:
         """Hold each finger at ``width_m / 2`` by position control (width in [0, 0.08] m)."""

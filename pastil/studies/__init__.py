@@ -21,6 +21,7 @@ STUDIES: dict[str, tuple[str, str]] = {
     ),
     "dmp-increments": ("pastil.studies.dmp_increments", "Appendix A, Figs. A.1-A.5: DMP weight increments"),
     "rules": ("pastil.studies.rules", "Figs. 3.3-3.7 and D.1-D.3: segmentation and rule dependency plots"),
+    "scenes": ("pastil.studies.scenes", "Figs. 1.1, 4.1, 4.4, 4.6: the tasks' scenes rendered by PyBullet's camera"),
 }
 
 
