@@ -33,7 +33,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from pastil.reproduce import reproduce
 
-    reproduce(args.out, force=args.force, full=args.full)
+    reproduce(args.out, force=args.force, full=args.full, workers=args.workers)
     return 0
 
 
@@ -217,8 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     reproduce = sub.add_parser("reproduce", help="the main job: run the reproduction and draw its figures")
     reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
-    reproduce.add_argument("--full", action="store_true", help="the thesis's full grid instead of the quick one")
+    reproduce.add_argument("--full", action="store_true", help="the thesis preset's sweep instead of the quick one")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
+    reproduce.add_argument("--workers", type=int, help="local worker processes of the sweep (default: one per core)")
     reproduce.set_defaults(func=_cmd_reproduce)
 
     sweep = sub.add_parser("sweep", help="a grid of runs on all cores or a Dask cluster; resumable",

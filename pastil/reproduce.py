@@ -1,29 +1,31 @@
 """``pastil reproduce``: the README's main job.
 
-The quick reproduction runs every appendix study (each writes its HDF5 file and regenerates its figures from it),
-then a small set of learning runs — HA-PASTIL on the three tasks and all four learners on Push, one seed — and
-draws the chapter-5 and Appendix-H figures those runs support, from the run files alone. ``full`` runs more seeds
-of every task and learner (the thesis grid of issue 5 will replace it).
+The reproduction runs every appendix study (each writes its HDF5 file and regenerates its figures from it), then a
+sweep preset (:data:`pastil.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with
+``full``, the whole grid of chapter 5 with the 5.3.3 ablations) into ``out`` (run files under ``out/runs``, the
+sweep's manifest at ``out/manifest.json``; a rerun resumes it), and draws the chapter-5 and Appendix-H figures and
+the tables those runs support, from the run files alone.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from pastil.errors import PastilError
 from pastil.studies import STUDIES, run_study
 
-QUICK_RUNS = [("push", "ha-pastil"), ("lift", "ha-pastil"), ("reuse", "ha-pastil"), ("push", "pastil"),
-              ("push", "position-only"), ("push", "mean-var")]
 
+def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: int | None = None) -> list[Path]:
+    """Run the reproduction into ``out``; print and return the files written.
 
-def reproduce(out: Path, *, force: bool = False, full: bool = False) -> list[Path]:
-    """Run the reproduction into ``out``; print and return the files written."""
+    ``force`` overwrites the studies' files and lets the sweep replace another sweep's manifest in ``out``;
+    ``workers`` local processes run the sweep (default: one per core).
+    """
     from analysis.learning import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
-    from pastil.learning import LEARNERS
-    from pastil.run import run_file_name, run_to_file
-    from pastil.tasks import TASKS
+    from pastil.sweep import PRESETS, run_sweep
+    from pastil.sweep import manifest as sweep_manifest
 
     out = Path(out)
     written: list[Path] = []
@@ -32,21 +34,17 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False) -> list[Pat
         paths = run_study(name, out / "studies", force=force)
         written += paths
         print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
-    grid = [(t, l, s) for t in TASKS for l in LEARNERS for s in range(5)] if full else \
-        [(t, l, 0) for t, l in QUICK_RUNS]
-    runs = []
-    for task, learner, seed in grid:
-        path = out / "runs" / run_file_name(task, learner, "default", seed)
-        if path.exists() and not force:
-            print(f"run {task} {learner} seed {seed}: kept {path}", flush=True)
-        else:
-            print(f"run {task} {learner} seed {seed} ...", flush=True)
-            path, _ = run_to_file(task, learner, seed=seed, out_dir=out / "runs", force=force)
-        runs.append(path)
+    summary = run_sweep(PRESETS["thesis" if full else "quick"], out, workers=workers, force=force)
+    print("\n".join(summary.lines()), flush=True)
+    if summary.interrupted:
+        raise KeyboardInterrupt
+    runs = [out / r["file"] for r in sweep_manifest.load(out)["runs"] if r["status"] == sweep_manifest.DONE]
+    if not runs:
+        raise PastilError(f"no run of the sweep in {out} completed; see {out / sweep_manifest.FAILURES}")
     figures = all_figures(runs, out / "figures")
     tables = write_tables(runs, out / "tables")
     written += runs + figures + tables
-    table = rounds_table(runs)
+    table = rounds_table(runs).query("variant == 'default'")
     final = table[table.label == "final"].pivot_table(index="task", columns="learner", values="cost")
     first = table[table["round"] == 0].pivot_table(index="task", columns="learner", values="cost")
     print("\ncost of round 0 (the demonstration) -> after the last update, mean over seeds:")

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -19,7 +18,15 @@ import pytest
 from pastil.cli import main
 from pastil.dataset import open_run
 from pastil.errors import DataFileError, PastilError
-from pastil.sweep import PRESETS, Block, Grid, load_grid, parse_seeds, resolve_runs, run_sweep
+from pastil.sweep import (
+    PRESETS,
+    Block,
+    Grid,
+    load_grid,
+    parse_seeds,
+    resolve_runs,
+    run_sweep,
+)
 from pastil.sweep.executor import open_backend
 
 GRID_TOML = """
@@ -92,7 +99,8 @@ def _statuses(out: Path) -> list[str]:
 def test_seed_ranges_expand_in_order_and_bad_ones_are_refused():
     assert parse_seeds("0-3,7,2") == (0, 1, 2, 3, 7)
     assert parse_seeds([4, 1]) == (4, 1) and parse_seeds(5) == (5,)
-    for bad, words in [("5-2", "descending"), ("-1", ">= 0"), ("a", "integers"), ("1.5", "integers"), ("", "integers")]:
+    bad_cases = [("5-2", "descending"), ("-1", ">= 0"), ("a", "integers"), ("1.5", "integers"), ("", "integers")]
+    for bad, words in bad_cases:
         with pytest.raises(ValueError, match=words):
             parse_seeds(bad)
 
@@ -142,17 +150,16 @@ def test_command_line_refuses_bad_input_in_one_line(tmp_path, capsys, reference)
 def test_unreachable_scheduler_fails_with_one_clear_line_within_seconds():
     pytest.importorskip("distributed")
     start = time.perf_counter()
-    with pytest.raises(PastilError, match=r"cannot reach the Dask scheduler at tcp://127.0.0.1:9 within 2 s"):
-        with open_backend(1, "tcp://127.0.0.1:9", timeout_s=2.0):
-            pass
+    message = r"cannot reach the Dask scheduler at tcp://127.0.0.1:9 within 2 s"
+    with pytest.raises(PastilError, match=message), open_backend(1, "tcp://127.0.0.1:9", timeout_s=2.0):
+        pass
     assert time.perf_counter() - start < 15  # a bounded wait, not a hang
 
 
 def test_scheduler_without_dask_says_how_to_install_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
-    with pytest.raises(PastilError, match=r"pip install 'pastil\[cluster\]'"):
-        with open_backend(1, "local"):
-            pass
+    with pytest.raises(PastilError, match=r"pip install 'pastil\[cluster\]'"), open_backend(1, "local"):
+        pass
 
 
 # ---------------------------------------------------------------------------------------------- determinism

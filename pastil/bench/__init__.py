@@ -14,12 +14,15 @@ BENCHMARKS: dict[str, str] = {
     "controller": "pastil.bench.controller",
     "policy": "pastil.bench.policy",
     "run": "pastil.bench.run",
+    "sweep": "pastil.bench.sweep",
 }
+#: Groups that take minutes: measured only when named (``pastil bench --only sweep``).
+OPT_IN = {"sweep"}
 
 
 def measure(groups: list[str] | None = None, repeats: int = 5) -> dict[str, float]:
-    """Run the named benchmark groups (all by default) and merge their figures into one dict."""
-    names = list(BENCHMARKS) if not groups else groups
+    """Run the named benchmark groups (all but :data:`OPT_IN` by default) and merge their figures into one dict."""
+    names = [g for g in BENCHMARKS if g not in OPT_IN] if not groups else groups
     unknown = [g for g in names if g not in BENCHMARKS]
     if unknown:
         raise ValueError(f"unknown benchmark group(s) {unknown}; expected some of: {', '.join(BENCHMARKS)}")

@@ -116,9 +116,10 @@ def summary(folder: str | os.PathLike) -> str:
     ]
     table = collections.defaultdict(collections.Counter)
     for r in runs:
-        table[(r["task"], r["learner"])][r["status"]] += 1
+        variant = "" if r["variant"] == "default" else f" [{r['variant']}]"
+        table[(r["task"], r["learner"] + variant)][r["status"]] += 1
     width = max(len(f"{t} / {l}") for t, l in table)
-    lines.append("  per task / learner (done/failed/pending):")
+    lines.append("  per task / learner [variant] (done/failed/pending):")
     lines += [f"    {f'{t} / {l}':<{width}}  {c[DONE]}/{c[FAILED]}/{c[PENDING]}" for (t, l), c in table.items()]
     done = [r for r in runs if r["status"] == DONE and r.get("size_bytes")]
     if done:
