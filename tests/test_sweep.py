@@ -117,6 +117,9 @@ def test_thesis_preset_is_the_chapter_5_grid_with_the_ablations():
     # the variants' configurations differ, hence their keys' hashes
     ablation = {r.variant: r.config_hash for r in runs if r.task == "reuse" and r.learner == "ha-pastil"}
     assert len(set(ablation.values())) == 4
+    # quick: the same runs with two seeds
+    quick = resolve_runs(PRESETS["quick"])
+    assert {r.key for r in quick} == {r.key for r in runs if r.seed < 2} and len(quick) == 30
 
 
 def test_grid_file_with_an_unknown_key_or_conflicting_blocks_is_refused(tmp_path, grid_file):

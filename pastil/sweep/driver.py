@@ -59,6 +59,9 @@ class Summary:
                 f"{len(self.failed)} failed" + (f", {self.pending} not run" if self.pending else "")
                 + f" of {self.total}")
         out = [head, f"run files: {self.out / RUNS}; manifest: {self.out / mf.MANIFEST}"]
+        if self.peak_worker_rss_mb:
+            out.append(f"peak memory: {self.peak_worker_rss_mb:.0f} MB per worker, {self.driver_peak_rss_mb:.0f} MB "
+                       "in the driver")
         if self.failed:
             out.append(f"failures ({self.out / mf.FAILURES}):")
             out += [f"  {name}: {reason}" for name, reason in self.failed]
@@ -191,13 +194,15 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
                               "use another --out, or --force to replace its manifest")
         if old is not None and old["grid_hash"] == manifest["grid_hash"]:
             manifest["created_utc"] = old["created_utc"]
-        for stale in (out / RUNS).glob(".*.partial-*"):
+        for stale in [*(out / RUNS).glob(".*.partial-*"), *out.glob(".*.partial-*")]:
             stale.unlink()  # a temporary file of a killed driver; the lock says none is being written now
+        measured = {r["key"]: r for r in (old or {"runs": []})["runs"] if r["status"] == mf.DONE}
         summary = Summary(out=out, total=len(runs))
         todo, conflicts = [], []
         for spec, entry in zip(runs, entries):
             state = _file_state(out / entry["file"], spec)
             if state == "complete":
+                entry.update({k: v for k, v in measured.get(spec.key, {}).items() if k not in entry})
                 entry["status"] = mf.DONE
                 entry["size_bytes"] = (out / entry["file"]).stat().st_size
                 summary.skipped += 1

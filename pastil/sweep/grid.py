@@ -136,8 +136,8 @@ class Grid:
 
 
 #: Named grids. ``thesis``: the experiments of chapter 5 (Push and Lift, 4 learners, 20 seeds; Reuse, 4 learners,
-#: 10 seeds; the ablations of 5.3.3 on Reuse with HA-PASTIL, 10 seeds). ``quick``: every task and learner with two
-#: seeds (so a spread and a Welch test exist) and Table 5.4's constant-stiffness evaluation, a few minutes on 2 cores.
+#: 10 seeds; the ablations of 5.3.3 on Reuse with HA-PASTIL, 10 seeds). ``quick``: the same grid with two seeds (so
+#: a spread and a Welch test exist), a few minutes on 2 cores.
 PRESETS: dict[str, Grid] = {
     "thesis": Grid((
         Block(tasks=("push", "lift"), seeds=range(20)),
@@ -148,7 +148,8 @@ PRESETS: dict[str, Grid] = {
     )),
     "quick": Grid((
         Block(tasks=("push", "lift", "reuse"), seeds=(0, 1)),
-        Block(tasks=("reuse",), learners=("ha-pastil",), variants=("constant-stiffness-eval",), seeds=(0, 1)),
+        Block(tasks=("reuse",), learners=("ha-pastil",),
+              variants=("high-initial-stiffness", "no-stiffness-learning", "constant-stiffness-eval"), seeds=(0, 1)),
     )),
 }
 
