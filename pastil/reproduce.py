@@ -21,7 +21,7 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     ``force`` overwrites the studies' files and lets the sweep replace another sweep's manifest in ``out``;
     ``workers`` local processes run the sweep (default: one per core).
     """
-    from analysis.learning import all_figures
+    from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
     from pastil.sweep import PRESETS, run_sweep
