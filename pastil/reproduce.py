@@ -21,6 +21,7 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     ``force`` overwrites the studies' files and lets the sweep replace another sweep's manifest in ``out``;
     ``workers`` local processes run the sweep (default: one per core).
     """
+    from analysis.claims import check
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
@@ -55,6 +56,9 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     for path in tables:
         if path.suffix == ".md":
             print(f"\n{path.stem} (final cost over seeds):\n{path.read_text()}", end="")
+    print("\nthe thesis's qualitative claims, checked against these runs:")
+    for claim in check(runs, out / "studies" / "repeatability.h5"):
+        print(f"  {claim.line()}")
     print(f"\nstudies: {out / 'studies'}\nruns:    {out / 'runs'}\nfigures: {out / 'figures'} and "
           f"{out / 'studies' / 'figures'}\ntables:  {out / 'tables'}")
     return written
