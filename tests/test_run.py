@@ -123,3 +123,29 @@ def test_figures_command_draws_setup_and_learning_figures_from_a_folder(lift_fil
     written = set(capsys.readouterr().out.split())
     for name in ("fig_3_1.png", "fig_4_5.png", "fig_5_5.png", "fig_5_7.pdf", "table_5_2.md"):
         assert str(tmp_path / name) in written
+
+
+def test_figures_are_byte_stable_and_embed_truetype_fonts(lift_file, tmp_path):
+    from analysis.figures import all_figures
+
+    first = all_figures([lift_file], tmp_path / "a")
+    second = all_figures([lift_file], tmp_path / "b")
+    assert [p.name for p in first] == [p.name for p in second]
+    for a, b in zip(first, second):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    pdf = next(p for p in first if p.suffix == ".pdf").read_bytes()
+    assert b"/FontFile2" in pdf and b"CreationDate" not in pdf  # TrueType embedded (fonttype 42), no timestamp
+
+
+def test_a_partial_run_file_is_reported_and_left_out_of_the_figures(lift_file, tmp_path, capsys):
+    import shutil
+
+    shutil.copy(lift_file, tmp_path / lift_file.name)
+    with h5py.File(tmp_path / "partial.h5", "w") as f:  # what an interrupted writer leaves: complete is False
+        f.attrs.update({"format": "pastil", "kind": "run", "schema_version": 1, "complete": False})
+    assert main(["figures", str(tmp_path), "--out", str(tmp_path / "figs")]) == 0
+    captured = capsys.readouterr()
+    assert "partial.h5: partial file" in captured.err
+    assert "table_5_2.md" in captured.out
+    assert "n_seeds | final_cost" in (tmp_path / "figs" / "table_5_2.md").read_text()
+    assert "| ha-pastil | 1 |" in (tmp_path / "figs" / "table_5_2.md").read_text()  # the partial one not counted
