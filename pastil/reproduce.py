@@ -15,10 +15,24 @@ from pastil.errors import PastilError
 from pastil.studies import STUDIES, run_study
 
 
+def _complete_study(path: Path) -> bool:
+    """Whether ``path`` is a complete study file (a partial or foreign one is redone)."""
+    from pastil.provenance import open_checked
+
+    if not path.is_file():
+        return False
+    try:
+        open_checked(path, kind="study", max_schema_version=1).close()
+    except PastilError:
+        return False
+    return True
+
+
 def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: int | None = None) -> list[Path]:
     """Run the reproduction into ``out``; print and return the files written.
 
-    ``force`` overwrites the studies' files and lets the sweep replace another sweep's manifest in ``out``;
+    A rerun keeps complete study and run files and does the rest. ``force`` redoes the studies and lets the sweep
+    replace another sweep's manifest in ``out``;
     ``workers`` local processes run the sweep (default: one per core).
     """
     from analysis.claims import check
@@ -32,7 +46,11 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     written: list[Path] = []
     for name in STUDIES:
         print(f"study {name}: {STUDIES[name][1]}", flush=True)
-        paths = run_study(name, out / "studies", force=force)
+        if not force and _complete_study(out / "studies" / f"{name}.h5"):
+            # like the sweep, a rerun keeps what is complete and does the rest
+            print(f"  kept {out / 'studies' / f'{name}.h5'}", flush=True)
+            continue
+        paths = run_study(name, out / "studies", force=True)
         written += paths
         print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
     summary = run_sweep(PRESETS["thesis" if full else "quick"], out, workers=workers, force=force)
