@@ -31,6 +31,7 @@ from typing import Any, Iterable, Mapping, TypeVar
 
 __all__ = [
     "parse_assignments",
+    "read_toml",
     "load_toml",
     "apply_overrides",
     "resolve",
@@ -64,6 +65,17 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
     return out
 
 
+def read_toml(path: str | os.PathLike, what: str) -> dict[str, Any]:
+    """The tables of a TOML file; an unreadable or invalid file is a one-line ValueError naming it as ``what``."""
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise ValueError(f"cannot read {what} {os.fspath(path)}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{os.fspath(path)}: invalid TOML ({exc})") from None
+
+
 def load_toml(path: str | os.PathLike) -> dict[str, Any]:
     """Read a TOML file into a flat dict of dotted keys (``[learner] alpha = 2.5`` -> ``learner.alpha``).
 
@@ -72,13 +84,7 @@ def load_toml(path: str | os.PathLike) -> dict[str, Any]:
     ValueError
         The file cannot be read or is not valid TOML (the message names the file).
     """
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise ValueError(f"cannot read configuration file {os.fspath(path)}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{os.fspath(path)}: invalid TOML ({exc})") from None
+    data = read_toml(path, "configuration file")
 
     flat: dict[str, Any] = {}
 

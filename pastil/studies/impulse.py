@@ -10,10 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pastil.episode import SafetyLimits, execute
+from pastil.episode import SafetyLimits
 from pastil.provenance import atomic_h5, stamp
-from pastil.sim import panda
-from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, reference_trajectory, start_world, stiffness
+from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 
 SCHEMA_VERSION = 1
 FORCE_N = np.array([500.0, 0.0, 0.0])
@@ -30,13 +29,7 @@ def impulse_force(t_s: float, ee_pos, ee_vel) -> np.ndarray:
 
 def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarray]:
     """The trajectory without and with the impulse, each in a freshly built world."""
-    ref = reference_trajectory(n_steps)
-    records = {}
-    for name, fn in (("nc", None), ("corr", impulse_force)):
-        with start_world(ref[0, :3], gui) as world:
-            records[name] = execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW,
-                                    force_fn=fn, limits=LIMITS)
-    nc, corr = records["nc"], records["corr"]
+    nc, corr = without_and_with(impulse_force, n_steps=n_steps, gui=gui, limits=LIMITS)
     return {
         "t_s": nc.t_s,
         "reference": nc.reference,

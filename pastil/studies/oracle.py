@@ -6,10 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pastil.episode import execute
 from pastil.provenance import atomic_h5, stamp
-from pastil.sim import panda
-from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, reference_trajectory, start_world, stiffness
+from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 from pastil.tasks.oracles import PDGains, PointOracle
 
 SCHEMA_VERSION = 1
@@ -22,13 +20,8 @@ ORACLE = PointOracle(PDGains(stiffness_n_per_m=300.0, damping_n_s_per_m=30.0, ma
 
 def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle = ORACLE) -> dict:
     """The trajectory without and with the oracle, each in a freshly built world."""
-    ref = reference_trajectory(n_steps)
-    records = {}
-    for name, fn in (("nc", None), ("corr", oracle)):
-        with start_world(ref[0, :3], gui) as world:
-            records[name] = execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW, force_fn=fn)
+    nc, corr = without_and_with(oracle, n_steps=n_steps, gui=gui)
     target = np.asarray(oracle.target_m)
-    nc, corr = records["nc"], records["corr"]
     return {
         "t_s": nc.t_s,
         "xi_ref": nc.reference,

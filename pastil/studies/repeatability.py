@@ -53,6 +53,18 @@ def stiffness(n_steps: int = N_STEPS) -> np.ndarray:
     return np.full((n_steps, 3), STIFFNESS_N_PER_M)
 
 
+def without_and_with(force_fn, *, n_steps: int = N_STEPS, gui: bool = False, **execute_kw):
+    """The study loop executed without and with the external force ``force_fn``, each in a freshly built world
+    (so that their difference is the force's effect alone, Appendix B.1.2); returns (ξ_nc, ξ_corr) records."""
+    ref = reference_trajectory(n_steps)
+    records = []
+    for fn in (None, force_fn):
+        with start_world(ref[0, :3], gui) as world:
+            records.append(execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW, force_fn=fn,
+                                   **execute_kw))
+    return tuple(records)
+
+
 def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarray]:
     """Run the loop ``repetitions`` times in a row in one world (each run starts where the last one ended, as on
     the thesis's robot) and twice in freshly built worlds (the determinism floor)."""

@@ -12,7 +12,6 @@ import dataclasses
 import hashlib
 import json
 import os
-import tomllib
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
@@ -165,13 +164,7 @@ def load_grid(path: str | os.PathLike) -> Grid:
     ValueError
         An unreadable or invalid file, an unknown key (named, with the expected ones), or a bad value.
     """
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise ValueError(f"cannot read grid file {os.fspath(path)}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{os.fspath(path)}: invalid TOML ({exc})") from None
+    data = cfgmod.read_toml(path, "grid file")
     tables = data["block"] if set(data) == {"block"} and isinstance(data["block"], list) else [data]
     blocks = []
     for i, table in enumerate(tables):
