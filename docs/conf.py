@@ -1,0 +1,33 @@
+"""Sphinx configuration: MyST pages, MyST-NB tutorials executed at every build, API from numpydoc docstrings."""
+
+project = "pastil"
+author = "the pastil developers"
+copyright = "the pastil developers"
+
+extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax"]
+
+# The tutorials are the documentation's tests: run them on every build, and fail the build when a cell raises.
+nb_execution_mode = "force"
+nb_execution_timeout = 300
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+# Whatever kernel name a notebook declares, run it in the interpreter running Sphinx (jupyter_client replaces the
+# kernelspec's "python" by sys.executable), so the tutorials see the installed pastil.
+nb_kernel_rgx_aliases = {".*": "python3"}
+
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
+# Links such as reproduction-notes.md#policy-and-learning resolve to heading anchors.
+myst_heading_anchors = 3
+
+autodoc_default_options = {"members": True, "show-inheritance": False}
+autodoc_member_order = "bysource"
+napoleon_google_docstring = False
+napoleon_numpy_docstring = True
+# Dataclasses document their fields in an "Attributes" section; as :ivar: they do not collide with the fields
+# autodoc finds itself (duplicate object descriptions, e.g. pastil.sim.impedance.TaskModel).
+napoleon_use_ivar = True
+
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv"]
+source_suffix = {".md": "myst-nb"}
+html_theme = "alabaster"
+html_title = "pastil"
