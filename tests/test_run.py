@@ -63,6 +63,7 @@ def test_variants_change_the_configuration_as_section_5_3_3_says():
 
 
 @pytest.mark.parametrize("argv, words", [
+    (["run", "push", "--set", "task.duration_s=2.0"], "duration_s must exceed 2.0 s"),
     (["run", "walk"], "unknown task 'walk'"),
     (["run", "push", "--learner", "coach"], "unknown learner 'coach'"),
     (["run", "push", "--variant", "x"], "unknown variant 'x'"),
@@ -92,7 +93,7 @@ def test_unstable_simulation_is_reported_with_its_round_and_no_file_is_written(t
     from pastil.episode import SafetyLimits
 
     monkeypatch.setattr(pastil.run, "TASK_LIMITS", SafetyLimits(joint_speed_ratio=0.01))
-    code = _run(tmp_path, task="push")
+    code = _run(tmp_path, "--set", "task.duration_s=2.5", task="push")
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 1 and "unstable simulation at t = " in err and "round 0, xi_nc" in err
     assert not any(tmp_path.iterdir())

@@ -35,7 +35,7 @@ tasks = ["push", "lift", "reuse"]
 learners = ["ha-pastil"]
 seeds = "0-1"
 rounds = 1
-set = ["task.duration_s=1.0"]
+set = ["task.duration_s=2.5"]
 
 [[block]]
 tasks = "reuse"
@@ -43,7 +43,7 @@ learners = ["ha-pastil"]
 variants = ["constant-stiffness-eval"]
 seeds = [0]
 rounds = 1
-set = ["task.duration_s=1.0"]
+set = ["task.duration_s=2.5"]
 """
 N_RUNS = 7
 
@@ -129,7 +129,7 @@ def test_grid_file_with_an_unknown_key_or_conflicting_blocks_is_refused(tmp_path
     with pytest.raises(ValueError, match=r"unknown grid key\(s\) \['seed'\]"):
         load_grid(bad)
     clash = Grid((Block(tasks=("push",), learners=("pastil",)),
-                  Block(tasks=("push",), learners=("pastil",), assignments=("task.duration_s=2.0",))))
+                  Block(tasks=("push",), learners=("pastil",), assignments=("task.duration_s=3.0",))))
     with pytest.raises(ValueError, match="two configurations"):
         resolve_runs(clash)
 
@@ -243,9 +243,9 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):
     # a bad parameter that only the run itself rejects: a stiffness beyond what the controller accepts
     grid = tmp_path / "grid.toml"
     grid.write_text('[[block]]\ntasks = "push"\nlearners = "ha-pastil"\nseeds = "0-1"\nrounds = 1\n'
-                    'set = ["task.duration_s=1.0"]\n'
+                    'set = ["task.duration_s=2.5"]\n'
                     '[[block]]\ntasks = "push"\nlearners = "pastil"\nseeds = [0]\nrounds = 1\n'
-                    'set = ["task.duration_s=1.0", "policy.stiffness_max_n_per_m=1e7", '
+                    'set = ["task.duration_s=2.5", "policy.stiffness_max_n_per_m=1e7", '
                     '"policy.initial_stiffness_n_per_m=1e7"]\n')
     out = tmp_path / "sweep"
     assert main(["sweep", "--grid", str(grid), "--workers", "2", "--out", str(out)]) == 1

@@ -1,7 +1,7 @@
 """Conformance of every registered task: determinism, finite costs in range, human-level oracle, torque limits.
 
-Episodes are shortened to 1.5 s (the scene, oracle and cost code paths are the same as for 5.2 s) so the whole
-file stays within seconds.
+Episodes are shortened (the scene, oracle and cost code paths are the same as for 5.2 s) so the whole file stays
+within seconds: Lift to 1.5 s, Push and Reuse to 2.5 s (their time cost needs more than its t_min of 2 s).
 """
 
 import dataclasses
@@ -14,15 +14,15 @@ from pastil.run import execute_task
 from pastil.sim import panda
 from pastil.tasks import TASKS, make_task
 
-DURATION_S = 1.5
+DURATION_S = {"lift": 1.5, "push": 2.5, "reuse": 2.5}
 DT_S = 0.001
 
 
 def _episodes(name: str, seed: int):
-    task = make_task(name, dataclasses.replace(TASKS[name][1](), duration_s=DURATION_S))
+    task = make_task(name, dataclasses.replace(TASKS[name][1](), duration_s=DURATION_S[name]))
     t_demo, demo = task.demonstration()
     policy = Policy.from_demonstration(t_demo, demo, config=PolicyConfig(initial_stiffness_n_per_m=200.0))
-    t_ctrl = np.arange(int(round(DURATION_S / DT_S))) * DT_S
+    t_ctrl = np.arange(int(round(DURATION_S[name] / DT_S))) * DT_S
     draws = task.draw(np.random.default_rng(seed))
     ref, k = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
     return task, [execute_task(task, ref, k, draws, oracle, log_every=10, dt_s=DT_S)
@@ -68,7 +68,7 @@ def test_events_are_time_ordered_and_inside_the_episode(task_episodes):
     name, (task, episodes) = task_episodes
     for ex in episodes:
         times = [t for _, t in ex.events]
-        assert times == sorted(times) and all(0.0 <= t <= DURATION_S for t in times)
+        assert times == sorted(times) and all(0.0 <= t <= DURATION_S[name] for t in times)
 
 
 def test_reuse_and_push_start_beside_their_cubes_without_touching():

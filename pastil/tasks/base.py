@@ -153,9 +153,20 @@ def weighted_total(components: dict[str, float], weights: dict[str, float]) -> f
     return sum(weights[k] * components[k] for k in weights) / sum(weights.values())
 
 
+#: t_min of the time cost, eq. 4.2: the thesis's "empirically determined" fastest fall, s.
+TIME_COST_MIN_S = 2.0
+
+
+def check_push_duration(duration_s: float) -> None:
+    """Refuse a Push-type episode no longer than t_min: eq. 4.2 normalises by t_max - t_min (t_max = duration)."""
+    if not duration_s > TIME_COST_MIN_S:
+        raise ValueError(f"duration_s must exceed {TIME_COST_MIN_S} s, the t_min of the time cost (eq. 4.2), "
+                         f"got {duration_s}")
+
+
 def push_cost(t_s: np.ndarray, box_m: np.ndarray, stiffness: np.ndarray, *, edge_y_m: float,
               weights: tuple[float, float, float] = (2.0, 1.0, 1.0), fall_level_m: float = 0.15,
-              t_min_s: float = 2.0, t_max_s: float = 5.2, penalty: float = 0.0) -> dict[str, float]:
+              t_min_s: float = TIME_COST_MIN_S, t_max_s: float = 5.2, penalty: float = 0.0) -> dict[str, float]:
     """Cost of a Push-type execution, eqs. 4.1-4.2, plus the Policy Reuse Push penalty (4.5.2).
 
     Parameters

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, MassChange, Scene, arc_through, check_mass_range,
-                               place_end_effector, push_cost)
+                               check_push_duration, place_end_effector, push_cost)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 CUBE_HALF_M = 0.1
@@ -45,6 +45,7 @@ class PushConfig:
 
     def __post_init__(self):
         check_mass_range(self.heavy_mass_range_kg)
+        check_push_duration(self.duration_s)
 
 
 class PushTask:

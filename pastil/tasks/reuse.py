@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pastil.tasks.base import Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, place_end_effector, push_cost
+from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, check_push_duration,
+                               place_end_effector, push_cost)
 from pastil.tasks.oracles import PDGains, TrajectoryOracle
 from pastil.tasks.push import CUBE_HALF_M, TABLE_TOP_Z_M
 
@@ -39,6 +40,7 @@ class ReuseConfig:
     cube_jitter_m: float = 0.005
 
     def __post_init__(self):
+        check_push_duration(self.duration_s)
         if self.speedup <= 0:
             raise ValueError(f"speedup must be > 0, got {self.speedup}")
         if self.switch_after_rounds < 0:
