@@ -90,7 +90,8 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, toml_pa
 #: box pulling a compliant arm to the floor (Lift), exceeds the rated joint speeds and holds the 12 N·m wrist at
 #: its limit for seconds: physics that the thesis's experiments contain (the teacher can overpower the robot,
 #: Appendix C), resolved by the torque clamp. How close each execution came is stored with it (``limits_*``
-#: extras: largest |q̇|/rated, largest |τ|/rated), so an analysis can set its own threshold.
+#: extras: the largest joint speed and torque, each as a fraction of its rated limit), so an analysis can set its
+#: own threshold.
 TASK_LIMITS = SafetyLimits(joint_speed_ratio=10.0, saturation_s=float("inf"))
 
 
