@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.learning import _weights
+from analysis.learning import cost_weights
 from analysis.tables import comparison, final_costs, stiffness_comparison
 from pastil import config as cfgmod
 from pastil.dataset import costs_table, open_run
@@ -43,6 +43,7 @@ def _lowest(final, task):
 def check(run_paths, repeatability_path: Path | None = None) -> list[Claim]:
     """Every claim, in the order of chapter 5; ``repeatability_path`` is the repeatability study's file."""
     paths = [Path(p) for p in run_paths]
+    df = costs_table(paths) if paths else None
     final = final_costs(paths) if paths else None
     claims = []
     tasks = sorted(set(final.task)) if final is not None and len(final) else []
@@ -73,8 +74,8 @@ def check(run_paths, repeatability_path: Path | None = None) -> list[Claim]:
     for task in tasks:
         rows = final[(final.task == task) & (final.learner == "mean-var")]
         if len(rows):
-            file = costs_table(paths).query("task == @task and learner == 'mean-var'").file.iloc[0]
-            w = _weights(Path(file), task)
+            file = df.query("task == @task and learner == 'mean-var'").file.iloc[0]
+            w = cost_weights(Path(file), task)
             share = (w[2] * rows.c_s / w.sum() / rows.total).mean()
             shares.append((task, share))
     claims.append(Claim("mean-var's cost is dominated by the stiffness it learns",
@@ -82,7 +83,6 @@ def check(run_paths, repeatability_path: Path | None = None) -> list[Claim]:
                         "; ".join(f"{t}: stiffness is {100 * s:.0f} % of its cost" for t, s in shares)
                         or "needs mean-var runs"))
 
-    df = costs_table(paths) if paths else None
     if df is not None and len(df):
         po = df[(df.task == "lift") & (df.learner == "position-only") & (df.variant == "default")
                 & (df.component == "total")]

@@ -108,7 +108,8 @@ def _task_config(path: Path, task: str):
     return cfgmod.from_dict(TASKS[task][1], config["task"])
 
 
-def _weights(path: Path, task: str) -> np.ndarray:
+def cost_weights(path: Path, task: str) -> np.ndarray:
+    """The weights of the task's cost components (eqs. 4.1/4.3), from the configuration stored in ``path``."""
     return np.asarray(getattr(_task_config(path, task), "cost_weights", (1.0, 1.0, 1.0)), float)
 
 
@@ -158,7 +159,7 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
         if runs.empty:
             print(f"skip {spec.name}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
-        weights = _weights(Path(runs.file.iloc[0]), spec.task)
+        weights = cost_weights(Path(runs.file.iloc[0]), spec.task)
         which = f" ({'initial' if spec.prefix else 'final'} task)" if spec.task == "reuse" else ""
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
         fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}, {runs.seed.nunique()} seed(s)")
@@ -196,7 +197,7 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
             continue
         total = runs[runs.component == spec.prefix + "total"].set_index(["file", "label"]).value
         if spec.without_stiffness:
-            weights = _weights(Path(runs.file.iloc[0]), spec.task)
+            weights = cost_weights(Path(runs.file.iloc[0]), spec.task)
             s = runs[runs.component == "c_s"].set_index(["file", "label"]).value
             total = (total * weights.sum() - weights[2] * s) / (weights.sum() - weights[2])
         table = runs.drop_duplicates(["file", "label"]).set_index(["file", "label"])[["learner", "variant", "round"]]

@@ -138,6 +138,12 @@ def _body_extras(ex: Execution, suffix: str) -> dict[str, np.ndarray]:
     return bodies | {f"limits{suffix}": ex.limits}
 
 
+def check_seed(seed) -> None:
+    """Refuse a seed that is not a non-negative integer."""
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+
+
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",
                    progress: Callable[[str, int, int], None] | None = None, gui: bool = False) -> RunRecord:
     """Run Algorithm 1 and return its record (nothing is written here; see :func:`pastil.dataset.write_run`).
@@ -147,8 +153,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     progress : callable, optional
         ``progress(stage, round_index, rounds)`` before each execution (stage: 'nc', 'corr', 'final', ...).
     """
-    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    check_seed(seed)
     task = make_task(task_name, cfg.task)
     learner = make_learner(learner_name, cfg.learner)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
@@ -220,11 +225,7 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
                 rounds: int | None = None, toml_path=None, assignments=(), force: bool = False,
                 progress=None, gui: bool = False) -> tuple[Path, RunRecord]:
     """Resolve the configuration, run Algorithm 1 and write the run file; return its path and the record."""
-    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    if rounds is not None and rounds < 1:
-        raise ValueError(f"rounds must be >= 1, got {rounds}")
-    make_learner(learner)  # an unknown learner is refused before anything else is resolved
+    check_seed(seed)  # before anything is simulated
     cfg = resolve_config(task, learner, variant, toml_path=toml_path, assignments=assignments, rounds=rounds)
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)

@@ -106,11 +106,11 @@ def test_command_line_error_prints_no_traceback(tmp_path):
 
 
 def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, tmp_path):
-    from analysis.learning import COMPONENTS, _weights, all_figures
+    from analysis.learning import COMPONENTS, all_figures, cost_weights
     from pastil.dataset import costs_table
 
     df = costs_table([lift_file])
-    weights = _weights(lift_file, "lift")
+    weights = cost_weights(lift_file, "lift")
     for _, g in df.groupby("label"):
         c = dict(zip(g.component, g.value))
         stacked = sum(w * c[k] for k, w in zip(COMPONENTS[("lift", "")], weights)) / weights.sum()
