@@ -86,6 +86,13 @@ def markdown(table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _write(table: pd.DataFrame, out_dir: Path, name: str) -> list[Path]:
+    # the CSV keeps every digit (17 significant round-trip a float64) for further analysis; the Markdown is for reading
+    table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.17g")
+    (out_dir / f"{name}.md").write_text(markdown(table))
+    return [out_dir / f"{name}.csv", out_dir / f"{name}.md"]
+
+
 def write_tables(paths, out_dir: Path) -> list[Path]:
     """Write every table the runs support as ``<name>.csv`` and ``<name>.md``; return the paths."""
     out_dir = Path(out_dir)
@@ -96,14 +103,9 @@ def write_tables(paths, out_dir: Path) -> list[Path]:
         if not (final.task == task).any():
             print(f"skip {name}: needs default {task} runs")
             continue
-        table = comparison(final, task, component)
-        table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.6g")
-        (out_dir / f"{name}.md").write_text(markdown(table))
-        written += [out_dir / f"{name}.csv", out_dir / f"{name}.md"]
+        written += _write(comparison(final, task, component), out_dir, name)
     table = stiffness_comparison(paths)
     if table.n_seeds.max() == 0:
         print("skip table_5_4: needs constant-stiffness-eval reuse runs of ha-pastil")
         return written
-    table.to_csv(out_dir / "table_5_4.csv", index=False, float_format="%.6g")
-    (out_dir / "table_5_4.md").write_text(markdown(table))
-    return written + [out_dir / "table_5_4.csv", out_dir / "table_5_4.md"]
+    return written + _write(table, out_dir, "table_5_4")

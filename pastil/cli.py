@@ -33,7 +33,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from pastil.reproduce import reproduce
 
-    reproduce(args.out, force=args.force, full=args.full, workers=args.workers)
+    reproduce(args.out, force=args.force, full=args.full, workers=args.workers, rounds=args.rounds)
     return 0
 
 
@@ -219,7 +219,10 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
     reproduce.add_argument("--full", action="store_true", help="the thesis preset's sweep instead of the quick one")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
-    reproduce.add_argument("--workers", type=int, help="local worker processes of the sweep (default: one per core)")
+    reproduce.add_argument("--workers", type=int,
+                           help="local worker processes of the studies and the sweep (default: one per core)")
+    reproduce.add_argument("--rounds", type=int,
+                           help="correction rounds of every run (default: the task's); fewer make a smoke test")
     reproduce.set_defaults(func=_cmd_reproduce)
 
     sweep = sub.add_parser("sweep", help="a grid of runs on all cores or a Dask cluster; resumable",

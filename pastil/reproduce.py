@@ -9,6 +9,7 @@ the tables those runs support, from the run files alone.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from pastil.errors import PastilError
@@ -28,12 +29,36 @@ def _complete_study(path: Path) -> bool:
     return True
 
 
-def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: int | None = None) -> list[Path]:
+def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
+    """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
+    from pastil.sweep.executor import open_backend
+
+    todo = [name for name in STUDIES if force or not _complete_study(folder / f"{name}.h5")]
+    with open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
+        futures = {name: backend.executor.submit(run_study, name, folder, force=True) for name in todo}
+        try:
+            for name in STUDIES:
+                print(f"study {name}: {STUDIES[name][1]}", flush=True)
+                if name not in futures:
+                    # like the sweep, a rerun keeps what is complete and does the rest
+                    print(f"  kept {folder / f'{name}.h5'}", flush=True)
+                    continue
+                paths = futures[name].result()
+                written += paths
+                print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
+        except BaseException:
+            backend.stop_now()
+            raise
+
+
+def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: int | None = None,
+              rounds: int | None = None) -> list[Path]:
     """Run the reproduction into ``out``; print and return the files written.
 
     A rerun keeps complete study and run files and does the rest. ``force`` redoes the studies and lets the sweep
-    replace another sweep's manifest in ``out``;
-    ``workers`` local processes run the sweep (default: one per core).
+    replace another sweep's manifest in ``out``; ``workers`` local processes run the studies and the sweep
+    (default: one per core); ``rounds`` replaces every run's number of correction rounds (a smoke reproduction:
+    every figure and table, from shorter learning).
     """
     from analysis.claims import check
     from analysis.figures import all_figures
@@ -44,16 +69,9 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
 
     out = Path(out)
     written: list[Path] = []
-    for name in STUDIES:
-        print(f"study {name}: {STUDIES[name][1]}", flush=True)
-        if not force and _complete_study(out / "studies" / f"{name}.h5"):
-            # like the sweep, a rerun keeps what is complete and does the rest
-            print(f"  kept {out / 'studies' / f'{name}.h5'}", flush=True)
-            continue
-        paths = run_study(name, out / "studies", force=True)
-        written += paths
-        print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
-    summary = run_sweep(PRESETS["thesis" if full else "quick"], out, workers=workers, force=force)
+    _run_studies(out / "studies", force=force, workers=workers, written=written)
+    grid = PRESETS["thesis" if full else "quick"].with_overrides(rounds=rounds)
+    summary = run_sweep(grid, out, workers=workers, force=force)
     print("\n".join(summary.lines()), flush=True)
     if summary.interrupted:
         raise KeyboardInterrupt

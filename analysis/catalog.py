@@ -1,0 +1,88 @@
+"""What the reproduction promises: every thesis figure and table it regenerates, where each comes from, and the
+file it is written to. The gallery of the documentation is printed from this list, and the tests check that a
+reproduction writes exactly these files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Entry:
+    """Thesis figures drawn by one piece of the analysis.
+
+    Attributes
+    ----------
+    numbers : tuple of str
+        Thesis figure numbers, e.g. ``"5.1"`` or ``"H.15"``.
+    shows : str
+        What the figures show.
+    module : str
+        The analysis module (and function) that draws them.
+    source : str
+        ``"runs"`` for figures drawn from run files (``pastil figures``), else the name of the study
+        (``pastil study NAME``) whose file they are drawn from.
+    """
+
+    numbers: tuple[str, ...]
+    shows: str
+    module: str
+    source: str = "runs"
+
+
+def _numbers(prefix: str, first: int, last: int) -> tuple[str, ...]:
+    return tuple(f"{prefix}.{i}" for i in range(first, last + 1))
+
+
+GALLERY: tuple[Entry, ...] = (
+    Entry(("1.1", "4.1", "4.4", "4.6"), "the scenes, rendered with PyBullet's camera", "analysis/scenes.py",
+          "scenes"),
+    Entry(("3.1",), "ξ_ref, ξ_nc and ξ_corr of one round", "analysis/geometry.py (correction_triple)"),
+    Entry(("3.3", "3.4"), "the segments of a correction", "analysis/rules.py (fig_3_3, fig_3_4)", "rules"),
+    Entry(("3.5",), "PASTIL's rules (Table 3.1)", "analysis/rules.py (fig_3_5)", "rules"),
+    Entry(("3.6", "3.7", "D.1", "D.2", "D.3"), "HA-PASTIL's rules (Table 3.2) after each previous segment",
+          "analysis/rules.py", "rules"),
+    Entry(("4.2", "4.7", "4.8", "4.9"), "top-view schematics of Push and Policy Reuse Push from the task geometry",
+          "analysis/geometry.py (schematics)"),
+    Entry(("4.3", "4.5", "4.10"), "the initial reference of Push, Lift, Reuse",
+          "analysis/geometry.py (initial_trajectories)"),
+    Entry(("5.1", "5.2", "5.5", "5.6", "5.9", "5.10", "5.15", "5.16", "5.19", "H.8"),
+          "learned trajectory and stiffness, mean ± sd over seeds, with the recorded events",
+          "analysis/learning.py (learned_policies)"),
+    Entry(("5.3", "5.7", "5.11", "5.12", "5.17", "5.20") + _numbers("H", 1, 6) + _numbers("H", 9, 14),
+          "weighted cost components per round, mean over seeds", "analysis/learning.py (cost_breakdowns)"),
+    Entry(("5.4", "5.8", "5.13", "5.14", "5.18", "5.21", "H.7", "H.15"),
+          "total cost per round, learners or variants compared, mean ± sd over seeds",
+          "analysis/learning.py (comparisons)"),
+    Entry(("5.22",), "the learned Reuse trajectory with constant and learned stiffness",
+          "analysis/learning.py (constant_stiffness_executions)"),
+    Entry(_numbers("A", 1, 5), "DMP weight increments and their effect", "analysis/dmp.py", "dmp-increments"),
+    Entry(("B.1",), "repeatability: 20 executions of one trajectory", "analysis/controller.py", "repeatability"),
+    Entry(("B.2",), "response to an impulse along X", "analysis/controller.py", "impulse"),
+    Entry(("B.3",), "executions driven by the PD oracle", "analysis/controller.py", "oracle"),
+    Entry(("C.3", "C.4"), "deviation against held force for each stiffness", "analysis/controller.py",
+          "interaction-forces"),
+)
+
+#: Every figure number the reproduction regenerates, in gallery order.
+FIGURES: tuple[str, ...] = tuple(n for entry in GALLERY for n in entry.numbers)
+#: Tables 5.1-5.3 (final cost against HA-PASTIL) and 5.4 (cost breakdown at three stiffnesses).
+TABLES: tuple[str, ...] = ("5.1", "5.2", "5.3", "5.4")
+
+
+def stem(number: str, kind: str = "fig") -> str:
+    """The file name of a figure or table without suffix: ``stem("5.1") == "fig_5_1"``."""
+    return f"{kind}_{number.replace('.', '_')}"
+
+
+def expected_files(out: Path) -> list[Path]:
+    """Every file :func:`pastil.reproduce.reproduce` promises under ``out``: figures as PNG and PDF (run figures
+    in ``figures/``, the studies' in ``studies/figures/``), tables as CSV and Markdown in ``tables/``."""
+    out = Path(out)
+    files = []
+    for entry in GALLERY:
+        folder = out / "figures" if entry.source == "runs" else out / "studies" / "figures"
+        files += [folder / f"{stem(n)}.{ext}" for n in entry.numbers for ext in ("png", "pdf")]
+    files += [out / "tables" / f"{stem(n, 'table')}.{ext}" for n in TABLES for ext in ("csv", "md")]
+    return files

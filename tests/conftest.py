@@ -1,0 +1,22 @@
+"""Shared fixtures: one small reproduction, made once per test session, for the analysis and the docs."""
+
+import contextlib
+import io
+
+import pytest
+
+#: Rounds of every run of the small reproduction: the quick preset's grid (every task, learner and ablation, two
+#: seeds) with short learning, so every figure and table has its data within a minute on two cores.
+SMOKE_ROUNDS = 3
+
+
+@pytest.fixture(scope="session")
+def reproduction(tmp_path_factory):
+    """``pastil reproduce --rounds 3`` in a temporary folder: (folder, what it printed)."""
+    from pastil.reproduce import reproduce
+
+    out = tmp_path_factory.mktemp("reproduction")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
+    return out, printed.getvalue()

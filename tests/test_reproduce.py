@@ -1,0 +1,107 @@
+"""The main job end to end on a small sweep: every promised figure and table is written from the run files, the
+tables' numbers agree with the raw costs read here with h5py, and a rerun keeps what is complete."""
+
+import contextlib
+import io
+import re
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
+from conftest import SMOKE_ROUNDS
+
+
+def _span(prefix, first, last):
+    return {f"{prefix}.{i}" for i in range(first, last + 1)}
+
+
+def test_the_catalog_promises_every_figure_the_issue_lists():
+    listed = ({"3.1"} | _span("3", 3, 7) | {"4.2", "4.7", "4.1", "4.4", "4.6", "1.1", "4.3", "4.5"}
+              | _span("4", 8, 10) | _span("5", 1, 22) | _span("A", 1, 5) | _span("B", 1, 3) | _span("C", 3, 4)
+              | _span("D", 1, 3) | _span("H", 1, 15))
+    assert len(FIGURES) == len(set(FIGURES)) and set(FIGURES) == listed
+    assert TABLES == ("5.1", "5.2", "5.3", "5.4")
+
+
+def test_every_promised_figure_and_table_is_written_and_nothing_is_skipped(reproduction):
+    out, printed = reproduction
+    made = {p for folder in ("figures", "studies/figures", "tables") for p in (out / folder).iterdir()
+            if re.match(r"(fig|table)_", p.name)}
+    assert made == set(expected_files(out))
+    assert all(p.stat().st_size > 0 for p in made)
+    assert "skip " not in printed, [line for line in printed.splitlines() if "skip " in line]
+    assert {e.source for e in GALLERY} - {"runs"} == {p.stem for p in (out / "studies").glob("*.h5")}
+
+
+def _final_costs(out):
+    """(task, learner) -> final total costs over seeds, read from the default runs' files with h5py alone."""
+    costs = {}
+    for path in sorted((out / "runs").glob("*.h5")):
+        with h5py.File(path, "r") as f:
+            assert f.attrs["complete"] and len([k for k in f if k.startswith("round_")]) == SMOKE_ROUNDS
+            if f.attrs["variant"] == "default":
+                costs.setdefault((f.attrs["task"], f.attrs["learner"]), []).append(f["final"].attrs["cost"])
+    return {key: np.array(v) for key, v in costs.items()}
+
+
+@pytest.mark.parametrize("table, task", [("5.1", "push"), ("5.2", "lift"), ("5.3", "reuse")])
+def test_table_numbers_are_recomputed_from_the_raw_final_costs(reproduction, table, task):
+    out, _ = reproduction
+    costs = _final_costs(out)
+    rows = pd.read_csv(out / "tables" / f"table_{table.replace('.', '_')}.csv").set_index("learner")
+    ref = costs[(task, "ha-pastil")]
+    assert set(rows.index) == {"ha-pastil", "pastil", "position-only", "mean-var"}
+    for learner, row in rows.iterrows():
+        x = costs[(task, learner)]
+        assert row.n_seeds == len(x) == 2
+        assert row.final_cost == pytest.approx(x.mean(), rel=1e-12)
+        assert row["std"] == pytest.approx(x.std(ddof=1), rel=1e-9)
+        assert row.percent_of_ha_pastil == pytest.approx(100 * x.mean() / ref.mean(), rel=1e-9)
+        if learner != "ha-pastil":
+            assert row.p_welch == pytest.approx(stats.ttest_ind(x, ref, equal_var=False).pvalue, rel=1e-9)
+            pooled = np.sqrt((x.var(ddof=1) + ref.var(ddof=1)) / 2)  # two seeds each
+            assert row.cohens_d == pytest.approx((x.mean() - ref.mean()) / pooled, rel=1e-9)
+
+
+def test_table_5_4_is_the_mean_of_the_three_stiffness_evaluations(reproduction):
+    out, _ = reproduction
+    groups = {"low (50 N/m)": "evaluations/constant_50", "learned": "final",
+              "high (1500 N/m)": "evaluations/constant_1500"}
+    totals = {label: [] for label in groups}
+    for path in sorted((out / "runs").glob("reuse_ha-pastil_constant-stiffness-eval_*.h5")):
+        with h5py.File(path, "r") as f:
+            for label, group in groups.items():
+                totals[label].append(f[group].attrs["cost"])
+    table = pd.read_csv(out / "tables" / "table_5_4.csv", index_col="component")
+    for label, values in totals.items():
+        assert len(values) == 2
+        assert table.loc["total", f"{label} mean"] == pytest.approx(np.mean(values), rel=1e-12)
+        assert table.loc["total", f"{label} sd"] == pytest.approx(np.std(values, ddof=1), rel=1e-9, abs=1e-15)
+
+
+def test_the_report_names_the_outputs_and_checks_each_claim(reproduction):
+    out, printed = reproduction
+    assert f"figures: {out / 'figures'}" in printed and f"tables:  {out / 'tables'}" in printed
+    claims = printed.split("the thesis's qualitative claims, checked against these runs:")[1]
+    verdicts = re.findall(r"^  \[(supported|NOT supported|not checked)\]", claims, flags=re.M)
+    assert len(verdicts) >= 6, claims
+
+
+def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction):
+    from pastil.reproduce import reproduce
+
+    out, _ = reproduction
+    before = {p: p.read_bytes() for p in expected_files(out)}
+    mtimes = {p: p.stat().st_mtime_ns for p in list((out / "runs").glob("*.h5")) + list((out / "studies").glob("*.h5"))}
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
+    text = printed.getvalue()
+    assert text.count("  kept ") == len({e.source for e in GALLERY} - {"runs"})
+    assert "0 done, 30 skipped" in text, text
+    assert {p: p.stat().st_mtime_ns for p in mtimes} == mtimes
+    assert {p: p.read_bytes() for p in before} == before
