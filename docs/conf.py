@@ -1,5 +1,12 @@
 """Sphinx configuration: MyST pages, MyST-NB tutorials executed at every build, API from numpydoc docstrings."""
 
+import os
+from pathlib import Path
+
+# The gallery and the offline-analysis tutorial show a reproduction's files: by default those `make reproduce`
+# wrote under data/ (the tests point this at their own small reproduction). The executed notebooks inherit it.
+os.environ.setdefault("PASTIL_REPRODUCTION", str(Path(__file__).resolve().parents[1] / "data"))
+
 project = "pastil"
 author = "the pastil developers"
 copyright = "the pastil developers"

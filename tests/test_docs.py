@@ -1,5 +1,6 @@
 """The documentation builds with warnings as errors, and its tutorials execute and show their results."""
 
+import os
 import re
 import subprocess
 import sys
@@ -13,11 +14,12 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 @pytest.fixture(scope="module")
-def html(tmp_path_factory):
+def html(tmp_path_factory, reproduction):
     out = tmp_path_factory.mktemp("docs") / "html"
     sphinx = Path(sys.executable).with_name("sphinx-build")
+    env = dict(os.environ, PASTIL_REPRODUCTION=str(reproduction[0]))  # the gallery and offline analysis show it
     proc = subprocess.run([str(sphinx), "-W", "--keep-going", "-q", "-b", "html", str(DOCS), str(out)],
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, env=env)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return out
 
@@ -30,8 +32,8 @@ def test_tutorials_plot_their_executed_results(html):
 
 def test_printed_costs_are_numbers(html):
     text = (html / "tutorials" / "push_rounds.html").read_text()
-    costs = re.findall(r"round (\d): cost (\d+\.\d{4})", text)
-    assert [r for r, _ in costs] == ["0", "1"], costs
+    costs = re.findall(r"round (\d+): cost (\d+\.\d{4})", text)
+    assert [int(r) for r, _ in costs] == list(range(10)), costs  # the Push task's default rounds
     assert all(0.0 <= float(c) <= 2.0 for _, c in costs)  # PushTask.cost_ranges["total"]
 
 
@@ -47,3 +49,25 @@ def test_api_reference_documents_the_modules(html):
     for name in ("pastil.run.run_experiment", "pastil.dataset.costs_table", "pastil.learning.Update",
                  "pastil.sim.impedance", "pastil.sweep"):
         assert f'id="{name}' in text, name
+
+
+def test_gallery_shows_every_promised_figure_of_the_reproduction(html):
+    from analysis.catalog import FIGURES
+
+    text = (html / "gallery.html").read_text()
+    assert len(re.findall(r'<img[^>]+src="[^"]+\.png"', text)) == len(FIGURES)
+    assert [n for n in re.findall(r"<strong>Fig\. ([0-9A-Z]+\.\d+)</strong>", text)] == list(FIGURES)
+    assert "Not found under" not in text
+
+
+def test_offline_analysis_reads_the_whole_reproduction_sweep(html, reproduction):
+    text = (html / "tutorials" / "offline_analysis.html").read_text()
+    n_runs = len(list((reproduction[0] / "runs").glob("*.h5")))
+    assert f"{n_runs} run files in" in text and n_runs == 30  # the quick preset's grid
+
+
+def test_the_dask_tutorial_finds_its_runs_identical_to_the_pool_s(html):
+    text = (html / "tutorials" / "dask_cluster.html").read_text()
+    assert "a Dask LocalCluster of 2 worker processes: 2 done" in text
+    found = re.findall(r"_seed000\.h5: (\d+) datasets, identical: (\w+)", text)
+    assert len(found) == 2 and all(int(n) > 20 and same == "True" for n, same in found), found
