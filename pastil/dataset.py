@@ -13,6 +13,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from pathlib import Path
@@ -281,17 +282,32 @@ def _evaluated_groups(f: h5py.File) -> Iterable[tuple[int, str, h5py.Group]]:
         yield n_rounds, f"evaluations/{name}", g
 
 
-def _table(paths: Iterable[str | os.PathLike] | str | os.PathLike, row_values) -> list[list[Any]]:
+def _table(paths: Iterable[str | os.PathLike] | str | os.PathLike, kind: str) -> list[tuple[Any, ...]]:
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    rows = []
+    rows: list[tuple[Any, ...]] = []
     for path in paths:
-        with open_run(path) as f, _damaged(path):
-            ident = [str(path), str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"]),
-                     int(f.attrs["seed"])]
-            for rnd, label, g in _evaluated_groups(f):
-                rows.extend([*ident, rnd, label, *values] for values in row_values(g))
+        try:
+            st = os.stat(path)
+        except OSError:
+            open_run(path).close()  # raises the one-line error for a missing or unreadable file
+            raise
+        rows.extend(_file_rows(str(path), kind, st.st_mtime_ns, st.st_size, st.st_ino))
     return rows
+
+
+#: How :func:`_file_rows` turns an evaluated execution's group into the value columns of its rows.
+_ROW_VALUES = {"costs": lambda g: list(_read_cost(g).items()), "rounds": lambda g: [(float(g.attrs["cost"]),)]}
+
+
+@functools.lru_cache(maxsize=4096)
+def _file_rows(path: str, kind: str, *identity: int) -> tuple[tuple[Any, ...], ...]:
+    # The analysis builds several tables from the same files (figures, tables, claims); reading each file once
+    # saves seconds on a thesis-sized sweep. ``identity`` (mtime, size, inode) makes a rewritten file read again.
+    with open_run(path) as f, _damaged(path):
+        ident = (path, str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"]), int(f.attrs["seed"]))
+        return tuple((*ident, rnd, label, *values) for rnd, label, g in _evaluated_groups(f)
+                     for values in _ROW_VALUES[kind](g))
 
 
 def costs_table(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> pd.DataFrame:
@@ -310,7 +326,7 @@ def costs_table(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> pd.Da
         before the execution (``n_rounds`` for the final ones); ``component`` is ``total`` or a component
         name (``c_y``, ...), ``value`` the dimensionless cost.
     """
-    rows = _table(paths, lambda g: list(_read_cost(g).items()))
+    rows = _table(paths, "costs")
     columns = [*_ID_COLUMNS, "round", "label", "component", "value"]
     return _typed(pd.DataFrame(rows, columns=columns))
 
@@ -323,7 +339,7 @@ def rounds_table(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> pd.D
     pandas.DataFrame
         Columns ``file, task, learner, variant, seed, round, label, cost``; see :func:`costs_table`.
     """
-    rows = _table(paths, lambda g: [(float(g.attrs["cost"]),)])
+    rows = _table(paths, "rounds")
     return _typed(pd.DataFrame(rows, columns=[*_ID_COLUMNS, "round", "label", "cost"]))
 
 

@@ -276,3 +276,15 @@ def test_run_record_refuses_nan_in_config_and_unnamed_codes():
         RunRecord(**{**fields, "segment_names": (0, 1, 2, 3)})
     with pytest.raises(ValueError, match="uses code 2, segment_names has 2"):
         RunRecord(**{**fields, "segment_names": ("none", "consistent")})
+
+
+def test_costs_table_reads_a_changed_file_again(tmp_path):
+    # the table caches each file's rows; a file edited in place (or replaced) must not be served from that cache
+    path = write_run(tmp_path / "run.h5", synthetic_run())
+    before = costs_table([path]).set_index(["label", "component"]).value
+    with h5py.File(path, "a") as f:
+        f["final"].attrs["cost"] = before["final", "total"] + 1.0
+    after = costs_table([path]).set_index(["label", "component"]).value
+    assert after["final", "total"] == before["final", "total"] + 1.0
+    write_run(path, synthetic_run(seed=7), force=True)
+    assert set(costs_table([path]).seed) == {7}
