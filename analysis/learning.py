@@ -2,10 +2,11 @@
 
 - learned reference and final execution, and the learned stiffness, with the recorded events (Figs. 5.1-5.2,
   5.5-5.6, 5.9-5.10, 5.15-5.16, 5.19, H.8), mean ± one standard deviation over seeds;
-- cost breakdowns per round for one learner (Figs. 5.3, 5.7, 5.11-5.12, 5.17, 5.20; H.1-H.6, H.9-H.14), each
-  component weighted as in eqs. 4.1/4.3 so the stack sums to the total;
+- cost breakdowns per round for one learner (Figs. 5.3, 5.7, 5.11-5.12, 5.17, 5.20; H.1-H.6, H.9-H.14; H.15
+  of mean-var's corrected executions on the Reuse final task, the scores of the oracle's actual corrections),
+  each component weighted as in eqs. 4.1/4.3 so the stack sums to the total;
 - comparisons per round, mean ± one standard deviation over seeds, of learners (Figs. 5.4, 5.8, 5.13-5.14, H.7
-  without the stiffness part, H.15 for the corrected executions) or of variants (Figs. 5.18, 5.21);
+  without the stiffness part) or of variants (Figs. 5.18, 5.21);
 - the learned trajectory executed with constant low, learned and constant high stiffness (Fig. 5.22).
 
 A figure whose runs are missing is skipped, with a message naming what it needs.
@@ -44,6 +45,7 @@ class Breakdown:
     prefix: str
     learner: str
     variant: str = "default"
+    corrected: bool = False  # score the rounds' ξ_corr executions (the oracle's actual corrections) instead of ξ_nc
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,6 @@ class Comparison:
     variants: tuple[str, ...] = ("default",)
     learner: str | None = None  # None: every learner present
     without_stiffness: bool = False
-    corrected: bool = False  # score the ξ_corr executions instead of ξ_nc
 
 
 @dataclass(frozen=True)
@@ -80,11 +81,12 @@ BREAKDOWNS = [
     Breakdown("fig_H_13", "reuse", "", "mean-var"), Breakdown("fig_H_14", "reuse", "", "position-only"),
     Breakdown("fig_5_17", "reuse", "", "ha-pastil", "high-initial-stiffness"),
     Breakdown("fig_5_20", "reuse", "", "ha-pastil", "no-stiffness-learning"),
+    Breakdown("fig_H_15", "reuse", "", "mean-var", corrected=True),
 ]
 COMPARISONS = [
     Comparison("fig_5_4", "push"), Comparison("fig_5_8", "lift"),
     Comparison("fig_5_13", "reuse", "initial_"), Comparison("fig_5_14", "reuse"),
-    Comparison("fig_H_7", "lift", without_stiffness=True), Comparison("fig_H_15", "reuse", corrected=True),
+    Comparison("fig_H_7", "lift", without_stiffness=True),
     Comparison("fig_5_18", "reuse", variants=("default", "high-initial-stiffness"), learner="ha-pastil"),
     Comparison("fig_5_21", "reuse", variants=("default", "no-stiffness-learning"), learner="ha-pastil"),
 ]
@@ -155,14 +157,18 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
     df = _rounds_only(costs_table(paths))
     written = []
     for spec in BREAKDOWNS:
-        runs = df[(df.task == spec.task) & (df.learner == spec.learner) & (df.variant == spec.variant)]
+        if spec.corrected:
+            runs = _corrected_costs([p for p in paths if _attrs(p) == (spec.task, spec.learner, spec.variant)])
+        else:
+            runs = df[(df.task == spec.task) & (df.learner == spec.learner) & (df.variant == spec.variant)]
         if runs.empty:
             print(f"skip {spec.name}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
         weights = cost_weights(Path(runs.file.iloc[0]), spec.task)
         which = f" ({'initial' if spec.prefix else 'final'} task)" if spec.task == "reuse" else ""
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
-        fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}, {runs.seed.nunique()} seed(s)")
+        what = ", corrected executions" if spec.corrected else ""
+        fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}{what}, {runs.seed.nunique()} seed(s)")
         bottom = None
         for comp, w in zip(COMPONENTS[(spec.task, spec.prefix)], weights):
             key = comp if comp == "c_s" else spec.prefix + comp
@@ -172,7 +178,8 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
         penalty = runs[runs.component == spec.prefix + "penalty"].groupby("round").value.mean()
         if not penalty.empty and penalty.any():
             ax.bar(penalty.index, penalty.values, bottom=bottom.values, label="penalty", color="0.3")
-        written += _finish(fig, ax, out_dir, spec.name, "round (last: final evaluation)", "cost")
+        xlabel = "round" if spec.corrected else "round (last: final evaluation)"
+        written += _finish(fig, ax, out_dir, spec.name, xlabel, "cost")
     return written
 
 
@@ -180,16 +187,10 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
     """Total cost per round of learners or variants, mean ± one standard deviation over seeds."""
     style.setup()
     df = _rounds_only(costs_table(paths))
-    corrected = None
     written = []
     for spec in COMPARISONS:
-        if spec.corrected:
-            corrected = _corrected_costs(paths) if corrected is None else corrected
-            source = corrected
-        else:
-            source = df
-        runs = source[(source.task == spec.task) & source.variant.isin(spec.variants)] if len(source) else source
-        if spec.learner is not None and len(runs):
+        runs = df[(df.task == spec.task) & df.variant.isin(spec.variants)]
+        if spec.learner is not None:
             runs = runs[runs.learner == spec.learner]
         if runs.empty or (len(spec.variants) > 1 and runs.variant.nunique() < 2):
             print(f"skip {spec.name}: needs {'/'.join(spec.variants)} {spec.task} runs"
@@ -204,15 +205,13 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
         table = table.assign(value=total).reset_index()
         series = "variant" if len(spec.variants) > 1 else "learner"
         order = spec.variants if series == "variant" else [l for l in LEARNER_ORDER if l in set(table.learner)]
-        what = (" without the stiffness cost" if spec.without_stiffness else "") + \
-               (" of the corrected executions" if spec.corrected else "")
+        what = " without the stiffness cost" if spec.without_stiffness else ""
         task_part = f"{spec.task} {'initial' if spec.prefix else 'final'} task" if spec.task == "reuse" else spec.task
         fig, ax = _axes(f"{task_part}{what}")
         for key in order:
             stats = table[table[series] == key].groupby("round").value.agg(["mean", "std"]).fillna(0.0)
             ax.errorbar(stats.index, stats["mean"], yerr=stats["std"], capsize=2, label=key)
-        xlabel = "round" if spec.corrected else "round (last: final evaluation)"
-        written += _finish(fig, ax, out_dir, spec.name, xlabel, "cost (mean ± sd over seeds)")
+        written += _finish(fig, ax, out_dir, spec.name, "round (last: final evaluation)", "cost (mean ± sd over seeds)")
     return written
 
 

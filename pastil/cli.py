@@ -82,15 +82,22 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import open_run
+    from pastil.provenance import open_checked
 
-    runs = []
+    runs, studies = [], 0
     for path in sorted(Path(args.data).rglob("*.h5")):
         try:
             open_run(path).close()
         except PastilError as exc:
-            print(f"pastil: skipped {exc}", file=sys.stderr)
+            try:  # a reproduction's folder holds the studies' files too: expected, so one line for all of them
+                open_checked(path, kind="study", max_schema_version=sys.maxsize).close()
+                studies += 1
+            except PastilError:
+                print(f"pastil: skipped {exc}", file=sys.stderr)
             continue
         runs.append(path)
+    if studies:
+        print(f"pastil: left out {studies} study file(s); `pastil study NAME` draws their figures", file=sys.stderr)
     if not runs:
         raise PastilError(f"no complete run files under {args.data}")
     for path in all_figures(runs, args.out) + write_tables(runs, args.out):
