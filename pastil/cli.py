@@ -83,6 +83,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     from analysis.tables import write_tables
     from pastil.dataset import open_run
     from pastil.provenance import open_checked
+    from pastil.sweep import manifest as sweep_manifest
 
     runs, studies = [], 0
     for path in sorted(Path(args.data).rglob("*.h5")):
@@ -98,6 +99,15 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         runs.append(path)
     if studies:
         print(f"pastil: left out {studies} study file(s); `pastil study NAME` draws their figures", file=sys.stderr)
+    manifest = sweep_manifest.load(args.data)  # None outside a sweep folder
+    if manifest:
+        # runs the sweep was asked for but that have no complete file (failed, not run, deleted) are named, so
+        # that a table over fewer seeds is never mistaken for the whole grid
+        found = {p.resolve() for p in runs}
+        missing = [r["file"] for r in manifest["runs"] if (Path(args.data) / r["file"]).resolve() not in found]
+        if missing:
+            print(f"pastil: {len(missing)} of the sweep's {len(manifest['runs'])} runs have no complete file and are "
+                  f"left out: {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}", file=sys.stderr)
     if not runs:
         raise PastilError(f"no complete run files under {args.data}")
     for path in all_figures(runs, args.out) + write_tables(runs, args.out):

@@ -262,3 +262,9 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):
     shown = capsys.readouterr().out
     assert "2 done, 1 failed, 0 pending" in shown and "push / pastil     0/1/0" in shown
     assert "push_pastil_default_seed000.h5: ValueError" in shown
+    # the analysis of the folder names the missing run and averages over the runs that exist, saying how many
+    assert main(["figures", str(out), "--out", str(tmp_path / "figures")]) == 0
+    err = capsys.readouterr().err
+    assert "1 of the sweep's 3 runs have no complete file and are left out: runs/push_pastil_default_seed000.h5" in err
+    table = (tmp_path / "figures" / "table_5_1.md").read_text()
+    assert [row.split(" | ")[:2] for row in table.splitlines()[2:]] == [["| ha-pastil", "2"]]
