@@ -77,9 +77,12 @@ def stiffness_comparison(paths, task: str = "reuse", learner: str = REFERENCE) -
 
 
 def markdown(table: pd.DataFrame) -> str:
-    """A pipe table with four significant digits (pandas' own needs the optional tabulate package)."""
+    """A pipe table with four significant digits, "–" where a value is undefined (HA-PASTIL against itself, a
+    group without spread); pandas' own needs the optional tabulate package."""
     def cell(v):
-        return f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
+        if isinstance(v, (float, np.floating)):
+            return "–" if np.isnan(v) else f"{v:.4g}"
+        return str(v)
 
     lines = ["| " + " | ".join(table.columns) + " |", "|" + " --- |" * len(table.columns)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
