@@ -79,26 +79,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from analysis.figures import all_figures
+    from analysis.figures import all_figures, study_figures
     from analysis.tables import write_tables
     from pastil.dataset import open_run
     from pastil.provenance import open_checked
     from pastil.sweep import manifest as sweep_manifest
 
-    runs, studies = [], 0
+    runs, studies = [], []
     for path in sorted(Path(args.data).rglob("*.h5")):
         try:
             open_run(path).close()
+            runs.append(path)
         except PastilError as exc:
-            try:  # a reproduction's folder holds the studies' files too: expected, so one line for all of them
+            try:  # a reproduction's folder holds the studies' files beside the runs
                 open_checked(path, kind="study", max_schema_version=sys.maxsize).close()
-                studies += 1
+                studies.append(path)
             except PastilError:
                 print(f"pastil: skipped {exc}", file=sys.stderr)
-            continue
-        runs.append(path)
-    if studies:
-        print(f"pastil: left out {studies} study file(s); `pastil study NAME` draws their figures", file=sys.stderr)
     manifest = sweep_manifest.load(args.data)  # None outside a sweep folder
     if manifest:
         # runs the sweep was asked for but that have no complete file (failed, not run, deleted) are named, so
@@ -108,9 +105,10 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         if missing:
             print(f"pastil: {len(missing)} of the sweep's {len(manifest['runs'])} runs have no complete file and are "
                   f"left out: {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}", file=sys.stderr)
-    if not runs:
-        raise PastilError(f"no complete run files under {args.data}")
-    for path in all_figures(runs, args.out) + write_tables(runs, args.out):
+    if not runs and not studies:
+        raise PastilError(f"no complete run or study files under {args.data}")
+    written = (all_figures(runs, args.out) + write_tables(runs, args.out)) if runs else []
+    for path in written + [p for study in studies for p in study_figures(study, args.out)]:
         print(path)
     return 0
 
@@ -213,8 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     run.set_defaults(func=_cmd_run)
 
-    figures = sub.add_parser("figures", help="draw the figures and tables of the run files under a folder")
-    figures.add_argument("data", type=Path, help="folder searched recursively for run files")
+    figures = sub.add_parser("figures", help="draw the figures and tables of the run and study files under a folder")
+    figures.add_argument("data", type=Path, help="folder searched recursively for run and study files")
     figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures", help="output folder")
     figures.set_defaults(func=_cmd_figures)
 

@@ -107,15 +107,13 @@ def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproducti
     assert {p: p.read_bytes() for p in before} == before
 
 
-def test_figures_command_on_the_reproduction_folder_redraws_the_same_bytes(reproduction, tmp_path, capsys):
+def test_figures_command_on_the_reproduction_folder_redraws_every_file_byte_for_byte(reproduction, tmp_path,
+                                                                                     capsys):
     from pastil.cli import main
 
     out, _ = reproduction
     assert main(["figures", str(out), "--out", str(tmp_path)]) == 0
-    err = capsys.readouterr().err
-    # the studies' files sit beside the runs: one line for all of them, not an error per file
-    assert err.strip() == "pastil: left out 7 study file(s); `pastil study NAME` draws their figures"
-    promised = [p for p in expected_files(out) if p.parent.name in ("figures", "tables") and
-                p.parent.parent == out]
+    assert capsys.readouterr().err == ""  # run files, study files and the manifest: nothing skipped or missing
+    promised = expected_files(out)
     assert {p.name for p in tmp_path.iterdir()} == {p.name for p in promised}
-    assert all((tmp_path / p.name).read_bytes() == p.read_bytes() for p in promised)
+    assert [p.name for p in promised if (tmp_path / p.name).read_bytes() != p.read_bytes()] == []

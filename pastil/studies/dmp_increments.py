@@ -63,7 +63,7 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
     """Write ``<out_dir>/dmp-increments.h5`` and Figs. A.1-A.5; return the paths (the study draws no randomness)."""
-    from analysis import dmp as figures
+    from analysis.figures import study_figures
 
     path = Path(out_dir) / "dmp-increments.h5"
     config = {
@@ -78,6 +78,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False)
             g = f.create_group(group)
             for name, value in arrays.items():
                 g.create_dataset(name, data=value)
-    out = Path(out_dir) / "figures"
-    return [path, *(p for fig in (figures.fig_A_1, figures.fig_A_2, figures.fig_A_3, figures.fig_A_4, figures.fig_A_5)
-                    for p in fig(path, out))]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

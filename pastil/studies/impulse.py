@@ -43,7 +43,7 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarr
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
     """Write ``<out_dir>/impulse.h5`` and Fig. B.2; return the paths."""
-    from analysis.controller import fig_B_2
+    from analysis.figures import study_figures
 
     data = simulate(n_steps=n_steps, gui=gui)
     path = Path(out_dir) / "impulse.h5"
@@ -54,4 +54,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
         stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
         for name, value in data.items():
             f.create_dataset(name, data=value)
-    return [path, *fig_B_2(path, Path(out_dir) / "figures")]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

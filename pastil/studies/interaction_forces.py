@@ -64,7 +64,7 @@ def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POS
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, dense: bool = False,
         hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> list[Path]:
     """Write ``<out_dir>/interaction-forces.h5`` and Figs. C.3-C.4; return the paths (``dense``: a finer grid)."""
-    from analysis.controller import fig_C_3, fig_C_4
+    from analysis.figures import study_figures
 
     if forces_n is None:
         forces_n = DENSE_FORCES_N if dense else FORCES_N
@@ -79,5 +79,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
         stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
         for name, value in data.items():
             f.create_dataset(name, data=value)
-    figures = Path(out_dir) / "figures"
-    return [path, *fig_C_3(path, figures), *fig_C_4(path, figures)]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

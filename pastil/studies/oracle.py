@@ -36,7 +36,7 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle =
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
     """Write ``<out_dir>/oracle.h5`` and Fig. B.3; return the paths."""
-    from analysis.controller import fig_B_3
+    from analysis.figures import study_figures
 
     oracle = ORACLE
     data = simulate(n_steps=n_steps, gui=gui, oracle=oracle)
@@ -48,4 +48,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
         stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
         for name, value in data.items():
             f.create_dataset(name, data=value)
-    return [path, *fig_B_3(path, Path(out_dir) / "figures")]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

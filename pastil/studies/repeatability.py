@@ -90,7 +90,7 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
         repetitions: int = REPETITIONS, n_steps: int = N_STEPS) -> list[Path]:
     """Write ``<out_dir>/repeatability.h5`` (datasets t_s, reference, pose (R, N, 6), variance (N, 6),
     rebuilt_max_abs_difference (6,)) and Fig. B.1; return the paths."""
-    from analysis.controller import fig_B_1
+    from analysis.figures import study_figures
 
     data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui)
     path = Path(out_dir) / "repeatability.h5"
@@ -100,4 +100,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
         stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
         for name, value in data.items():
             f.create_dataset(name, data=value)
-    return [path, *fig_B_1(path, Path(out_dir) / "figures")]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

@@ -63,7 +63,7 @@ def examples(config: HaPastilConfig) -> dict[str, np.ndarray]:
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
     """Write ``<out_dir>/rules.h5`` and Figs. 3.3-3.7, D.1-D.3; return the paths (no randomness involved)."""
-    from analysis import rules as figures
+    from analysis.figures import study_figures
 
     config = HaPastilConfig()
     path = Path(out_dir) / "rules.h5"
@@ -74,7 +74,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False)
         for part in (dependency(config), segmentation_map(config), examples(config)):
             for name, value in part.items():
                 f.create_dataset(name, data=value)
-    out = Path(out_dir) / "figures"
-    draw = (figures.fig_3_3, figures.fig_3_4, figures.fig_3_5, figures.fig_3_6, figures.fig_3_7,
-            figures.fig_D_1, figures.fig_D_2, figures.fig_D_3)
-    return [path, *(p for fig in draw for p in fig(path, out))]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]

@@ -38,7 +38,7 @@ def render_all(width: int = 640, height: int = 480, seed: int = 0) -> dict[str, 
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
     """Write ``<out_dir>/scenes.h5`` and the four figures; return the paths."""
-    from analysis.scenes import all_figures
+    from analysis.figures import study_figures
 
     images = render_all(seed=seed)
     path = Path(out_dir) / "scenes.h5"
@@ -47,4 +47,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False)
               config={"study": "scenes", "seed": seed, "views": {k: list(map(str, v)) for k, v in VIEWS.items()}})
         for name, image in images.items():
             f.create_dataset(name, data=image, compression="gzip", shuffle=True)
-    return [path, *all_figures(path, Path(out_dir) / "figures")]
+    return [path, *study_figures(path, Path(out_dir) / "figures")]
