@@ -117,3 +117,26 @@ def test_figures_command_on_the_reproduction_folder_redraws_every_file_byte_for_
     promised = expected_files(out)
     assert {p.name for p in tmp_path.iterdir()} == {p.name for p in promised}
     assert [p.name for p in promised if (tmp_path / p.name).read_bytes() != p.read_bytes()] == []
+
+
+def test_the_analysis_needs_no_simulator(reproduction, tmp_path):
+    # with PyBullet made unimportable, the analysis still draws run and study figures and writes the tables
+    import subprocess
+    import sys
+
+    out, _ = reproduction
+    code = f"""
+import sys
+sys.modules["pybullet"] = sys.modules["pybullet_data"] = None
+from pathlib import Path
+from analysis.figures import all_figures, study_figures
+from analysis.tables import write_tables
+runs = sorted(Path({str(out)!r}).glob("runs/reuse_*.h5"))
+drawn = all_figures(runs, Path({str(tmp_path)!r})) + write_tables(runs, Path({str(tmp_path)!r}))
+for study in ("rules", "scenes", "interaction-forces"):
+    drawn += study_figures(Path({str(out)!r}) / "studies" / f"{{study}}.h5", Path({str(tmp_path)!r}))
+print(len(drawn))
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert int(proc.stdout.split()[-1]) > 40
