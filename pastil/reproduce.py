@@ -69,8 +69,8 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
 
     out = Path(out)
     written: list[Path] = []
+    grid = PRESETS["thesis" if full else "quick"].with_overrides(rounds=rounds)  # a bad value fails before any work
     _run_studies(out / "studies", force=force, workers=workers, written=written)
-    grid = PRESETS["thesis" if full else "quick"].with_overrides(rounds=rounds)
     summary = run_sweep(grid, out, workers=workers, force=force)
     print("\n".join(summary.lines()), flush=True)
     if summary.interrupted:

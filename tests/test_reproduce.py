@@ -140,3 +140,12 @@ print(len(drawn))
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert int(proc.stdout.split()[-1]) > 40
+
+
+def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, capsys):
+    from pastil.cli import main
+
+    assert main(["reproduce", "--out", str(tmp_path / "out"), "--rounds", "0"]) != 0
+    captured = capsys.readouterr()
+    assert captured.err.strip() == "pastil: error: rounds must be an integer >= 1, got 0" and captured.out == ""
+    assert not (tmp_path / "out").exists()
