@@ -137,6 +137,10 @@ def _corrected_costs(paths: list[Path]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _seeds(n: int) -> str:
+    return f"{n} seed{'s' if n != 1 else ''}"
+
+
 def _axes(title: str):
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.set_title(title)
@@ -168,7 +172,7 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
         which = f" ({'initial' if spec.prefix else 'final'} task)" if spec.task == "reuse" else ""
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
         what = ", corrected executions" if spec.corrected else ""
-        fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}{what}, {runs.seed.nunique()} seed(s)")
+        fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}{what}, mean over {_seeds(runs.seed.nunique())}")
         bottom = None
         for comp, w in zip(COMPONENTS[(spec.task, spec.prefix)], weights):
             key = comp if comp == "c_s" else spec.prefix + comp
@@ -253,7 +257,7 @@ def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
                 events.append(list(zip(names, f["final/events/time_s"][()])))
         axis = style.DOF_NAMES[spec.dof]
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
-        title = f"{spec.task}: {spec.learner}{variant}, {len(files)} seed(s)"
+        title = f"{spec.task}: {spec.learner}{variant}, mean ± sd over {_seeds(len(files))}"
         figures = [(spec.trajectory, [("learned reference", refs), ("final execution", execs)], f"{axis} [m]")]
         if spec.stiffness:
             figures.append((spec.stiffness, [("learned stiffness", stiff)], f"K_{axis} [N/m]"))
@@ -281,7 +285,7 @@ def constant_stiffness_executions(paths: list[Path], out_dir: Path) -> list[Path
                                  ("constant 1500 N/m", "evaluations/constant_1500")):
                 if group in f:
                     series.setdefault(label, []).append(f[group]["xi"][()][:, 1])
-    fig, ax = _axes(f"reuse: learned trajectory at three stiffnesses, {len(files)} seed(s)")
+    fig, ax = _axes(f"reuse: learned trajectory at three stiffnesses, mean ± sd over {_seeds(len(files))}")
     for label, arrays in series.items():
         _band(ax, t, arrays, label)
     return _finish(fig, ax, out_dir, "fig_5_22", "t [s]", "executed y [m]")
