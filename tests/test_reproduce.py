@@ -3,7 +3,12 @@ tables' numbers agree with the raw costs read here with h5py, and a rerun keeps 
 
 import contextlib
 import io
+import os
 import re
+import signal
+import subprocess
+import sys
+import time
 
 import h5py
 import numpy as np
@@ -13,6 +18,9 @@ from scipy import stats
 
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
+from pastil.cli import main
+from pastil.provenance import open_checked
+from pastil.reproduce import _remove_stale_partials, reproduce
 
 
 def _span(prefix, first, last):
@@ -92,8 +100,6 @@ def test_the_report_names_the_outputs_and_checks_each_claim(reproduction):
 
 
 def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction):
-    from pastil.reproduce import reproduce
-
     out, _ = reproduction
     before = {p: p.read_bytes() for p in expected_files(out)}
     mtimes = {p: p.stat().st_mtime_ns for p in list((out / "runs").glob("*.h5")) + list((out / "studies").glob("*.h5"))}
@@ -109,8 +115,6 @@ def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproducti
 
 def test_figures_command_on_the_reproduction_folder_redraws_every_file_byte_for_byte(reproduction, tmp_path,
                                                                                      capsys):
-    from pastil.cli import main
-
     out, _ = reproduction
     assert main(["figures", str(out), "--out", str(tmp_path)]) == 0
     assert capsys.readouterr().err == ""  # run files, study files and the manifest: nothing skipped or missing
@@ -121,9 +125,6 @@ def test_figures_command_on_the_reproduction_folder_redraws_every_file_byte_for_
 
 def test_the_analysis_needs_no_simulator(reproduction, tmp_path):
     # with PyBullet made unimportable, the analysis still draws run and study figures and writes the tables
-    import subprocess
-    import sys
-
     out, _ = reproduction
     code = f"""
 import sys
@@ -143,9 +144,32 @@ print(len(drawn))
 
 
 def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, capsys):
-    from pastil.cli import main
-
     assert main(["reproduce", "--out", str(tmp_path / "out"), "--rounds", "0"]) != 0
     captured = capsys.readouterr()
     assert captured.err.strip() == "pastil: error: rounds must be an integer >= 1, got 0" and captured.out == ""
     assert not (tmp_path / "out").exists()
+
+
+def test_ctrl_c_during_the_studies_stops_at_once_keeps_complete_files_and_the_rerun_cleans_up(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "pastil", "reproduce", "--out", str(out), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    # the interaction-force study runs for about a minute: interrupt once the short studies are written
+    while len(list((out / "studies").glob("*.h5"))) < 3 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not (out / "studies" / "interaction-forces.h5").exists(), "the studies ended before the interrupt"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)  # without stopping its workers the driver would wait for the study
+    assert proc.returncode == 130 and err.strip().splitlines()[-1].startswith("pastil: interrupted;")
+    assert not (out / "studies" / "interaction-forces.h5").exists()
+    left = sorted((out / "studies").glob(".*.partial-*"))
+    for path in (out / "studies").glob("*.h5"):  # what is there is complete
+        open_checked(path, kind="study", max_schema_version=sys.maxsize).close()
+    # a rerun removes the temporary files of the stopped workers before it starts (then it is stopped again)
+    fake = out / "studies" / f".dead.h5.partial-{2 ** 22 + 12345}"
+    fake.write_bytes(b"")
+    live = out / "studies" / f".live.h5.partial-{os.getpid()}"
+    live.write_bytes(b"")
+    _remove_stale_partials(out / "studies")
+    assert not fake.exists() and live.exists() and not any(p.exists() for p in left)

@@ -237,6 +237,20 @@ def test_sigint_stops_cleanly_with_exit_130_and_the_rerun_completes_identical(re
     assert_same_runs(reference, out)
 
 
+def test_stopping_the_local_pool_ends_a_running_task_at_once():
+    # after Ctrl-C the running runs' results are not wanted: their workers must not compute on to the end
+    with open_backend(workers=1) as backend:
+        future = backend.executor.submit(time.sleep, 600)
+        deadline = time.monotonic() + 30
+        while not future.running() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        workers = list(backend.executor._processes.values())
+        backend.stop_now()
+        for proc in workers:
+            proc.join(timeout=30)
+            assert proc.exitcode is not None, "a worker was left computing"
+
+
 # ------------------------------------------------------------------------------------- failures and inspect
 
 def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):

@@ -101,9 +101,11 @@ class Backend:
         if self.dask:
             self.executor.shutdown(wait=False)  # cancels its futures on the cluster
             return
+        # ProcessPoolExecutor lets running tasks finish before its workers exit; terminate them instead. Take the
+        # processes first: shutdown() drops the executor's reference to them.
+        processes = list((getattr(self.executor, "_processes", None) or {}).values())
         self.executor.shutdown(wait=False, cancel_futures=True)
-        # ProcessPoolExecutor lets running tasks finish before its workers exit; terminate them instead
-        for proc in list((getattr(self.executor, "_processes", None) or {}).values()):
+        for proc in processes:
             proc.terminate()
 
 
