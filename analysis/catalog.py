@@ -35,6 +35,7 @@ def _numbers(prefix: str, first: int, last: int) -> tuple[str, ...]:
     return tuple(f"{prefix}.{i}" for i in range(first, last + 1))
 
 
+#: The thesis's figures that the reproduction regenerates, grouped by what draws them, in the gallery's order.
 GALLERY: tuple[Entry, ...] = (
     Entry(("1.1", "4.1", "4.4", "4.6"), "the scenes, rendered with PyBullet's camera", "analysis/scenes.py",
           "scenes"),
