@@ -4,12 +4,10 @@ from study files, each drawn by the same function the study itself calls after w
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 
 from analysis import controller, dmp, geometry, learning, rules, scenes
-from pastil.provenance import open_checked
+from pastil.studies import study_name
 
 
 def all_figures(paths, out_dir: Path) -> list[Path]:
@@ -45,7 +43,4 @@ def study_figures(path: Path, out_dir: Path) -> list[Path]:
     pastil.errors.DataFileError
         ``path`` is not a complete pastil study file (each figure function then checks its study's schema).
     """
-    # any schema version here: the study's own figure functions refuse versions they cannot read
-    with open_checked(path, kind="study", max_schema_version=sys.maxsize) as f:
-        name = json.loads(f.attrs["config"])["study"]
-    return STUDY_FIGURES[name](Path(path), Path(out_dir))
+    return STUDY_FIGURES[study_name(path)](Path(path), Path(out_dir))

@@ -82,7 +82,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     from analysis.figures import all_figures, study_figures
     from analysis.tables import write_tables
     from pastil.dataset import open_run
-    from pastil.provenance import open_checked
+    from pastil.studies import study_name
     from pastil.sweep import manifest as sweep_manifest
 
     runs, studies = [], []
@@ -92,7 +92,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
             runs.append(path)
         except PastilError as exc:
             try:  # a reproduction's folder holds the studies' files beside the runs
-                open_checked(path, kind="study", max_schema_version=sys.maxsize).close()
+                study_name(path)
                 studies.append(path)
             except PastilError:
                 print(f"pastil: skipped {exc}", file=sys.stderr)

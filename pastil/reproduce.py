@@ -13,20 +13,15 @@ import os
 from pathlib import Path
 
 from pastil.errors import PastilError
-from pastil.studies import STUDIES, run_study
+from pastil.studies import STUDIES, run_study, study_name
 
 
 def _complete_study(path: Path) -> bool:
-    """Whether ``path`` is a complete study file (a partial or foreign one is redone)."""
-    from pastil.provenance import open_checked
-
-    if not path.is_file():
-        return False
+    """Whether ``path`` is a complete file of the study it is named after (a partial or foreign one is redone)."""
     try:
-        open_checked(path, kind="study", max_schema_version=1).close()
+        return study_name(path) == path.stem
     except PastilError:
         return False
-    return True
 
 
 def _alive(pid: int) -> bool:

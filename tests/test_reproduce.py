@@ -19,8 +19,8 @@ from scipy import stats
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
 from pastil.cli import main
-from pastil.provenance import open_checked
 from pastil.reproduce import _remove_stale_partials, reproduce
+from pastil.studies import study_name
 
 
 def _span(prefix, first, last):
@@ -165,7 +165,7 @@ def test_ctrl_c_during_the_studies_stops_at_once_keeps_complete_files_and_the_re
     assert not (out / "studies" / "interaction-forces.h5").exists()
     left = sorted((out / "studies").glob(".*.partial-*"))
     for path in (out / "studies").glob("*.h5"):  # what is there is complete
-        open_checked(path, kind="study", max_schema_version=sys.maxsize).close()
+        assert study_name(path) == path.stem
     # a rerun removes the temporary files of the stopped workers before it starts (then it is stopped again)
     fake = out / "studies" / f".dead.h5.partial-{2 ** 22 + 12345}"
     fake.write_bytes(b"")

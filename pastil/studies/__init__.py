@@ -31,3 +31,22 @@ def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, for
         raise ValueError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
     module = importlib.import_module(STUDIES[name][0])
     return module.run(Path(out_dir), seed=seed, gui=gui, force=force)
+
+
+def study_name(path: Path) -> str:
+    """The name of the study a complete pastil study file holds.
+
+    Any schema version is accepted here: each study's figure functions refuse the versions they cannot read.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        ``path`` is missing, partial, corrupt, foreign or not a study file (one line naming why).
+    """
+    import json
+    import sys
+
+    from pastil.provenance import open_checked
+
+    with open_checked(path, kind="study", max_schema_version=sys.maxsize) as f:
+        return str(json.loads(f.attrs["config"])["study"])
