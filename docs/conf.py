@@ -21,6 +21,9 @@ nb_execution_show_tb = True
 # Whatever kernel name a notebook declares, run it in the interpreter running Sphinx (jupyter_client replaces the
 # kernelspec's "python" by sys.executable), so the tutorials see the installed pastil.
 nb_kernel_rgx_aliases = {".*": "python3"}
+# Markdown that a cell displays (the gallery's table) is parsed as MyST, which has pipe tables; the default,
+# CommonMark, would print it as a paragraph.
+nb_render_markdown_format = "myst"
 
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 # Links such as reproduction-notes.md#policy-and-learning resolve to heading anchors.
