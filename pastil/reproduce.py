@@ -45,11 +45,11 @@ def _remove_stale_partials(folder: Path) -> None:
 
 def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
     """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
-    from pastil.sweep.executor import open_backend
+    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
 
     _remove_stale_partials(folder)
     todo = [name for name in STUDIES if force or not _complete_study(folder / f"{name}.h5")]
-    with open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
+    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
         futures = {name: backend.executor.submit(run_study, name, folder, force=True) for name in todo}
         try:
             for name in STUDIES:

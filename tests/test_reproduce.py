@@ -150,7 +150,8 @@ def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, cap
     assert not (tmp_path / "out").exists()
 
 
-def test_ctrl_c_during_the_studies_stops_at_once_keeps_complete_files_and_the_rerun_cleans_up(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_the_rerun_cleans_up(tmp_path, sig):
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "pastil", "reproduce", "--out", str(out), "--workers", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -159,7 +160,7 @@ def test_ctrl_c_during_the_studies_stops_at_once_keeps_complete_files_and_the_re
     while len(list((out / "studies").glob("*.h5"))) < 3 and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not (out / "studies" / "interaction-forces.h5").exists(), "the studies ended before the interrupt"
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)  # without stopping its workers the driver would wait for the study
     assert proc.returncode == 130 and err.strip().splitlines()[-1].startswith("pastil: interrupted;")
     assert not (out / "studies" / "interaction-forces.h5").exists()

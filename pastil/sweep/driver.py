@@ -16,7 +16,6 @@ import fcntl
 import json
 import os
 import resource
-import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -28,7 +27,7 @@ import h5py
 from pastil.dataset import open_run, write_run
 from pastil.errors import DataFileError, PastilError
 from pastil.sweep import manifest as mf
-from pastil.sweep.executor import Outcome, open_backend
+from pastil.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
 from pastil.sweep.grid import Grid, RunSpec, resolve_runs
 
 __all__ = ["Summary", "Progress", "run_sweep", "RUNS"]
@@ -136,19 +135,6 @@ def _locked(out: Path) -> Iterator[None]:
         yield
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """A batch system's SIGTERM stops the sweep as cleanly as Ctrl-C."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None, scheduler: str | None = None,
               scheduler_timeout_s: float = 5.0, force: bool = False,
               progress: Callable[[int, int], Progress] | None = Progress) -> Summary:
@@ -187,7 +173,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     manifest = mf.new(grid.to_dict(), entries)
     out.mkdir(parents=True, exist_ok=True)
     (out / RUNS).mkdir(exist_ok=True)
-    with _locked(out), _sigterm_as_interrupt():
+    with _locked(out), sigterm_as_interrupt():
         old = mf.load(out)
         if old is not None and old["grid_hash"] != manifest["grid_hash"] and not force:
             raise PastilError(f"{out} holds another sweep (grid {old['grid_hash']}, this one {manifest['grid_hash']}); "
