@@ -56,6 +56,29 @@ def stamp(f: h5py.File, *, kind: str, schema_version: int, config: dict[str, Any
     f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
+def _partial_name(path: Path, pid: int) -> Path:
+    return path.with_name(f".{path.name}.partial-{pid}")
+
+
+def remove_stale_partials(folder: str | os.PathLike) -> None:
+    """Remove the temporary files in ``folder`` of :func:`atomic_h5` writers that no longer run (a process stopped
+    by Ctrl-C, SIGTERM or kill leaves its ``.<name>.partial-<pid>``); files of running writers are kept."""
+    for tmp in Path(folder).glob(".*.partial-*"):  # the names _partial_name makes
+        pid = tmp.name.rpartition("-")[2]
+        if pid.isdigit() and not _alive(int(pid)):
+            tmp.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
 @contextlib.contextmanager
 def atomic_h5(path: str | os.PathLike, *, force: bool = False) -> Iterator[h5py.File]:
     """Open an HDF5 file for writing under a temporary name; mark it complete and rename it on success.
@@ -67,7 +90,7 @@ def atomic_h5(path: str | os.PathLike, *, force: bool = False) -> Iterator[h5py.
     if path.exists() and not force:
         raise OutputExistsError(f"{path} exists; pass --force to overwrite it")
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
+    tmp = _partial_name(path, os.getpid())
     try:
         # HDF5 >= 1.10 file-format bounds: smaller chunk indices (a 15-round run file 2.55 -> 1.90 MB).
         with h5py.File(tmp, "w", libver=("v110", "latest")) as f:

@@ -24,30 +24,12 @@ def _complete_study(path: Path) -> bool:
         return False
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
-
-
-def _remove_stale_partials(folder: Path) -> None:
-    """Remove the temporary files of study writers that no longer run (a reproduction stopped by Ctrl-C, SIGTERM
-    or kill leaves them: ``.<name>.partial-<pid>``, see :func:`pastil.provenance.atomic_h5`)."""
-    for tmp in folder.glob(".*.partial-*"):
-        pid = tmp.name.rpartition("-")[2]
-        if pid.isdigit() and not _alive(int(pid)):
-            tmp.unlink(missing_ok=True)
-
-
 def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
     """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
+    from pastil.provenance import remove_stale_partials
     from pastil.sweep.executor import open_backend, sigterm_as_interrupt
 
-    _remove_stale_partials(folder)
+    remove_stale_partials(folder)
     todo = [name for name in STUDIES if force or not _complete_study(folder / f"{name}.h5")]
     with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
         futures = {name: backend.executor.submit(run_study, name, folder, force=True) for name in todo}

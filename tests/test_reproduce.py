@@ -19,7 +19,8 @@ from scipy import stats
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
 from pastil.cli import main
-from pastil.reproduce import _remove_stale_partials, reproduce
+from pastil.provenance import remove_stale_partials
+from pastil.reproduce import reproduce
 from pastil.studies import study_name
 
 
@@ -172,5 +173,5 @@ def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_
     fake.write_bytes(b"")
     live = out / "studies" / f".live.h5.partial-{os.getpid()}"
     live.write_bytes(b"")
-    _remove_stale_partials(out / "studies")
+    remove_stale_partials(out / "studies")
     assert not fake.exists() and live.exists() and not any(p.exists() for p in left)
