@@ -15,7 +15,7 @@ import numpy as np
 from analysis.learning import cost_weights
 from analysis.tables import comparison, final_costs, stiffness_comparison
 from pastil import config as cfgmod
-from pastil.dataset import costs_table, open_run
+from pastil.dataset import costs_table, open_run, run_identity
 from pastil.provenance import open_checked
 from pastil.tasks import ReuseConfig
 
@@ -94,7 +94,7 @@ def check(run_paths, repeatability_path: Path | None = None) -> list[Claim]:
     else:
         claims.append(Claim("position-only learns nothing useful on Lift", None, "needs position-only Lift runs"))
 
-    lift = [p for p in paths if _identity(p) == ("lift", "ha-pastil", "default")]
+    lift = [p for p in paths if run_identity(p) == ("lift", "ha-pastil", "default")]
     if lift:
         before, after, moved = [], [], []
         for path in lift:
@@ -148,8 +148,3 @@ def check(run_paths, repeatability_path: Path | None = None) -> list[Claim]:
     else:
         claims.append(Claim("repeatability (Fig. B.1)", None, "needs the repeatability study's file"))
     return claims
-
-
-def _identity(path: Path) -> tuple[str, str, str]:
-    with open_run(path) as f:
-        return str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"])

@@ -24,7 +24,7 @@ import pandas as pd
 
 from analysis import style
 from pastil import config as cfgmod
-from pastil.dataset import costs_table, open_run
+from pastil.dataset import costs_table, open_run, run_identity
 from pastil.tasks import TASKS, make_task
 
 LEARNER_ORDER = ("ha-pastil", "pastil", "position-only", "mean-var")
@@ -99,11 +99,6 @@ POLICIES = [
 ]
 
 
-def _attrs(path: Path) -> tuple[str, str, str]:
-    with open_run(path) as f:
-        return str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"])
-
-
 def _task_config(path: Path, task: str):
     with open_run(path) as f:
         config = json.loads(f.attrs["config"])
@@ -123,7 +118,7 @@ def _corrected_costs(paths: list[Path]) -> pd.DataFrame:
     """Cost of each round's ξ_corr execution, scored by the task's own cost function on the stored arrays."""
     rows = []
     for path in paths:
-        task_name, learner, variant = _attrs(path)
+        task_name, learner, variant = run_identity(path)
         task = make_task(task_name, _task_config(path, task_name))
         with open_run(path) as f:
             t = f["t"][()]
@@ -162,7 +157,7 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
     written = []
     for spec in BREAKDOWNS:
         if spec.corrected:
-            runs = _corrected_costs([p for p in paths if _attrs(p) == (spec.task, spec.learner, spec.variant)])
+            runs = _corrected_costs([p for p in paths if run_identity(p) == (spec.task, spec.learner, spec.variant)])
         else:
             runs = df[(df.task == spec.task) & (df.learner == spec.learner) & (df.variant == spec.variant)]
         if runs.empty:
@@ -215,7 +210,8 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
         for key in order:
             stats = table[table[series] == key].groupby("round").value.agg(["mean", "std"]).fillna(0.0)
             ax.errorbar(stats.index, stats["mean"], yerr=stats["std"], capsize=2, label=key)
-        written += _finish(fig, ax, out_dir, spec.name, "round (last: final evaluation)", "cost (mean ± sd over seeds)")
+        written += _finish(fig, ax, out_dir, spec.name, "round (last: final evaluation)",
+                           "cost (mean ± sd over seeds)")
     return written
 
 
@@ -242,7 +238,7 @@ def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
     style.setup()
     written = []
     for spec in POLICIES:
-        files = [p for p in paths if _attrs(p) == (spec.task, spec.learner, spec.variant)]
+        files = [p for p in paths if run_identity(p) == (spec.task, spec.learner, spec.variant)]
         if not files:
             print(f"skip {spec.trajectory}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
@@ -273,7 +269,7 @@ def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
 def constant_stiffness_executions(paths: list[Path], out_dir: Path) -> list[Path]:
     """Fig. 5.22: the learned Reuse trajectory executed with constant 50 N/m, the learned profile and 1500 N/m."""
     style.setup()
-    files = [p for p in paths if _attrs(p) == ("reuse", "ha-pastil", "constant-stiffness-eval")]
+    files = [p for p in paths if run_identity(p) == ("reuse", "ha-pastil", "constant-stiffness-eval")]
     if not files:
         print("skip fig_5_22: needs constant-stiffness-eval reuse runs of ha-pastil")
         return []

@@ -178,6 +178,12 @@ def open_run(path: str | os.PathLike) -> h5py.File:
     return open_checked(path, kind=KIND, max_schema_version=SCHEMA_VERSION)
 
 
+def run_identity(path: str | os.PathLike) -> tuple[str, str, str]:
+    """``(task, learner, variant)`` of a run file, e.g. ``("reuse", "ha-pastil", "default")``."""
+    with open_run(path) as f:
+        return str(f.attrs["task"]), str(f.attrs["learner"]), str(f.attrs["variant"])
+
+
 def read_run(path: str | os.PathLike) -> RunRecord:
     """Read a whole run file back into a :class:`~pastil.records.RunRecord` (arrays bit-identical).
 
