@@ -3,7 +3,7 @@
 Read from the folders of :func:`pastil.attribution.run_attribution` alone (no simulation): each configuration's
 runs are the complete run files its sweep manifest lists, plus, for a one-factor configuration, the runs of the
 (task, learner) cells its factor leaves unchanged, read from its base profile's folder (they would be bit-identical).
-Every configuration's runs go through :func:`analysis.claims.check`.
+Every configuration's runs go through :func:`analysis.claims.evaluate` (the scorecard's claims on run files).
 
 A factor *flips* a claim when the verdict of its one-factor configuration is decided (supported or not) and differs
 from its base's decided verdict; when only one of the two is decided (e.g. every run of a cell failed), the factor is
@@ -38,7 +38,10 @@ __all__ = ["VERDICTS", "ConfigurationRuns", "configuration_runs", "changes", "cl
            "final_cost_table", "figure", "write_attribution"]
 
 #: A claim's ``holds`` -> the cell of the table.
-VERDICTS = {True: "supported", False: "NOT supported", None: "not checked"}
+VERDICTS = {True: "supported", False: "NOT supported", None: "not computable"}
+#: The claims the attribution decides: those on run files. The appendix studies run once, under our controller,
+#: whatever the configuration, so their claims would read the same in every column.
+RUN_CLAIMS = tuple(cid for cid, c in claimsmod.CLAIMS.items() if not c.group.startswith("Appendix"))
 #: What a one-factor configuration did to a claim relative to its base (see the module docstring).
 FLIP, UNDECIDED = "flip", "undecided"
 
@@ -93,7 +96,7 @@ def configuration_runs(out: str | Path, name: str) -> ConfigurationRuns | None:
         run_time_s=float(sum(r.get("wall_s", 0.0) for r in own["runs"])))
 
 
-def _claim_count(verdicts: Mapping[str, Sequence[claimsmod.Claim]]) -> int:
+def _claim_count(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> int:
     counts = {len(v) for v in verdicts.values()}
     if len(counts) > 1:
         raise ValueError(f"the configurations have different numbers of claims ({sorted(counts)}); "
@@ -101,7 +104,7 @@ def _claim_count(verdicts: Mapping[str, Sequence[claimsmod.Claim]]) -> int:
     return counts.pop() if counts else 0
 
 
-def changes(verdicts: Mapping[str, Sequence[claimsmod.Claim]],
+def changes(verdicts: Mapping[str, Sequence[claimsmod.Verdict]],
             bases: Mapping[str, str | None]) -> dict[str, list[str]]:
     """Per configuration, per claim: :data:`FLIP`, :data:`UNDECIDED` or ``""`` relative to its base.
 
@@ -128,14 +131,13 @@ def changes(verdicts: Mapping[str, Sequence[claimsmod.Claim]],
     return out
 
 
-def _labels(verdicts: Mapping[str, Sequence[claimsmod.Claim]]) -> list[str]:
-    # a claim's text is shorter when its data is missing; the text of a configuration that checked it names it best
+def _labels(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> list[str]:
     n = _claim_count(verdicts)
-    columns = list(verdicts.values())
-    return [next((c[i].text for c in columns if c[i].holds is not None), columns[0][i].text) for i in range(n)]
+    first = next(iter(verdicts.values()), [])
+    return [f"{first[i].claim.id}: {first[i].claim.text}" for i in range(n)]
 
 
-def claims_table(verdicts: Mapping[str, Sequence[claimsmod.Claim]],
+def claims_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]],
                  bases: Mapping[str, str | None]) -> pd.DataFrame:
     """Claims × configurations: a ``claim`` column, one column of :data:`VERDICTS` per configuration (in the
     order of ``verdicts``), then ``flipped by`` and ``undecided by`` (configurations, ``"; "``-separated).
@@ -152,7 +154,7 @@ def claims_table(verdicts: Mapping[str, Sequence[claimsmod.Claim]],
     return pd.DataFrame(rows, columns=["claim", *verdicts, "flipped by", "undecided by"])
 
 
-def evidence_table(verdicts: Mapping[str, Sequence[claimsmod.Claim]]) -> pd.DataFrame:
+def evidence_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> pd.DataFrame:
     """Claims × configurations, each cell the evidence string of that verdict."""
     rows = [{"claim": label} | {name: claims[i].evidence for name, claims in verdicts.items()}
             for i, label in enumerate(_labels(verdicts))]
@@ -181,7 +183,7 @@ def final_cost_table(runs: Mapping[str, ConfigurationRuns]) -> pd.DataFrame:
 
 def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Path,
            name: str = "attribution") -> list[Path]:
-    """The claims × configurations grid: green supported, red not supported, grey not checked; a black frame
+    """The claims × configurations grid: green supported, red not supported, grey not computable; a black frame
     around each verdict a factor flipped. Saved as PNG and PDF (:func:`analysis.style.save`)."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import BoundaryNorm, ListedColormap
@@ -189,7 +191,7 @@ def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Pa
 
     style.setup()
     names = [c for c in table.columns if c not in ("claim", "flipped by", "undecided by")]
-    code = {"not checked": 0, "NOT supported": 1, "supported": 2}
+    code = {"not computable": 0, "NOT supported": 1, "supported": 2}
     colours = ["#bdbdbd", "#d6604d", "#4dac26"]
     grid = np.array([[code[v] for v in table[n]] for n in names]).T
     # fixed margins in inches (claims on the left, rotated names below, the legend on the right), so that the
@@ -274,7 +276,7 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
     absent = [n for n in wanted if n not in runs and configurations is not None]
     if absent:
         print(f"attribution: no folder yet for {', '.join(absent)}; left out")
-    verdicts = {name: claimsmod.check(list(r.paths)) for name, r in runs.items()}
+    verdicts = {name: claimsmod.evaluate(list(r.paths), claims=RUN_CLAIMS) for name, r in runs.items()}
     bases = {name: CONFIGURATIONS[name].base for name in runs}
     table, change = claims_table(verdicts, bases), changes(verdicts, bases)
     evidence = evidence_table(verdicts)

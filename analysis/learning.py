@@ -108,7 +108,7 @@ def _task_config(path: Path, task: str):
 
 def cost_weights(path: Path, task: str) -> np.ndarray:
     """The weights of the task's cost components (eqs. 4.1/4.3), from the configuration stored in ``path``."""
-    return np.asarray(getattr(_task_config(path, task), "cost_weights", (1.0, 1.0, 1.0)), float)
+    return np.asarray(_task_config(path, task).cost_weights, float)
 
 
 def _rounds_only(df: pd.DataFrame) -> pd.DataFrame:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -28,7 +29,7 @@ from pastil.provenance import atomic_h5, open_checked, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 
 __all__ = ["SCHEMA_VERSION", "KIND", "write_run", "read_run", "open_run", "costs_table", "rounds_table", "summary",
-           "changed_settings"]
+           "changed_settings", "StudyData", "read_study"]
 
 #: Version of the layout below; readers accept 1..SCHEMA_VERSION (see docs/dataset.md for the policy). Version 2:
 #: the ``config`` holds the controller, the robot model and the profile, under which the stiffness (closed-loop
@@ -223,6 +224,29 @@ def read_run(path: str | os.PathLike) -> RunRecord:
             w_p0=f["w_p0"][()] if "w_p0" in f else None,
             evaluations=evaluations,
         )
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """The content of an appendix study's file (:mod:`pastil.studies`): its name, configuration and arrays."""
+
+    name: str
+    config: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+
+
+def read_study(path: str | os.PathLike, max_schema_version: int = 1) -> StudyData:
+    """Read a study file's top-level datasets (each study's are listed in its module's ``run``).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        Missing, partial, corrupt, foreign, not a study file, or of a schema newer than ``max_schema_version``.
+    """
+    with open_checked(path, kind="study", max_schema_version=max_schema_version) as f, _damaged(path):
+        config = json.loads(f.attrs["config"])
+        arrays = {name: ds[()] for name, ds in f.items() if isinstance(ds, h5py.Dataset)}
+        return StudyData(name=str(config["study"]), config=config, arrays=arrays)
 
 
 class _damaged:

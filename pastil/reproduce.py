@@ -86,7 +86,7 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
 
 def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, workers: int | None) -> list[Path]:
     """One profile's sweep into ``folder``, its figures, tables and claims; returns the files written."""
-    from analysis.claims import check
+    from analysis.claims import evaluate, report, write_scorecard
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
@@ -113,9 +113,10 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     for path in tables:
         if path.suffix == ".md":
             print(f"\n{path.stem} (final cost over seeds):\n{path.read_text()}", end="")
-    print("\nthe thesis's qualitative claims, checked against these runs:")
-    for claim in check(runs, studies / "repeatability.h5"):
-        print(f"  {claim.line()}")
+    verdicts = evaluate(runs, studies)
+    tables += write_scorecard(verdicts, folder / "tables")
+    print("\nthe scorecard: the thesis's qualitative claims, decided on these runs and the studies' files:")
+    print(report(verdicts))
     print(f"\nstudies: {studies}\nruns:    {folder / 'runs'}\nfigures: {folder / 'figures'} and "
           f"{studies / 'figures'}\ntables:  {folder / 'tables'}")
     return runs + figures + tables

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 import analysis.attribution as attribution_analysis
-from analysis.claims import Claim
+from analysis.claims import NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, Claim, Verdict
 from pastil import attribution
 from pastil import config as cfgmod
 from pastil.attribution import CONFIGURATIONS, assignments, configuration_grid, parse_configurations, with_bases
@@ -122,9 +122,10 @@ def test_an_interrupted_sweep_stops_the_attribution(monkeypatch, tmp_path):
     assert started == ["default"]
 
 
-def _claims(*holds) -> list[Claim]:
-    return [Claim(f"claim {i}" if h is not None else f"claim {i} (short)", h, f"evidence {i}: {h}")
-            for i, h in enumerate(holds)]
+def _claims(*holds) -> list[Verdict]:
+    status = {True: SUPPORTED, False: NOT_SUPPORTED, None: NOT_COMPUTABLE}
+    return [Verdict(Claim(f"c{i}", "Push (5.1)", "5.1", f"claim {i}", "a test", lambda ev: (True, {})), status[h],
+                    {"value": i}, reason="" if h is not None else f"needs runs {i}") for i, h in enumerate(holds)]
 
 
 def test_a_factor_flips_a_claim_exactly_when_the_decided_verdict_changes():
@@ -139,10 +140,11 @@ def test_a_factor_flips_a_claim_exactly_when_the_decided_verdict_changes():
     assert list(table["flipped by"]) == ["default+inertia; thesis-inertia", "default+forcing", "", "", ""]
     assert list(table["undecided by"]) == ["", "", "default+inertia", "default+forcing", ""]
     assert list(table["default+inertia"]) == ["NOT supported", "NOT supported", "supported", "supported",
-                                              "not checked"]
-    # a claim's row is named by a configuration that could check it
-    assert list(table.claim) == [f"claim {i}" for i in range(5)]
-    assert attribution_analysis.evidence_table(verdicts).loc[1, "default+forcing"] == "evidence 1: True"
+                                              "not computable"]
+    # a claim's row is named by its id and text
+    assert list(table.claim) == [f"c{i}: claim {i}" for i in range(5)]
+    evidence = attribution_analysis.evidence_table(verdicts)
+    assert evidence.loc[1, "default+forcing"] == "value 1" and evidence.loc[2, "default"] == "needs runs 2"
     with pytest.raises(ValueError, match="different numbers of claims"):
         attribution_analysis.claims_table({"default": _claims(True), "thesis": _claims(True, True)}, bases)
 
@@ -205,13 +207,13 @@ def test_analysis_alone_reads_the_folders_and_marks_a_flip(tiny, tmp_path, monke
         (out / name).unlink()
     inertia_runs = []
 
-    def fabricated(paths, repeatability_path=None):
+    def fabricated(paths, claims=None):
         # a verdict that depends on which configuration's folder the runs come from
         inertia = any("default+inertia" in str(p) for p in paths)
         inertia_runs.append(inertia)
         return _claims(not inertia, True)
 
-    monkeypatch.setattr(attribution_analysis.claimsmod, "check", fabricated)
+    monkeypatch.setattr(attribution_analysis.claimsmod, "evaluate", fabricated)
     assert main(["attribution", "--out", str(out), "--analyse-only"]) == 0
     assert all((out / name).is_file() for name in OUTPUTS)
     assert sorted(inertia_runs) == [False, False, True]

@@ -103,6 +103,8 @@ class Task(Protocol):
 
     name: str
     config: Any
+    #: The cost components that ``config.cost_weights`` weigh, in its order (:func:`named_weights`).
+    weight_names: tuple[str, ...]
 
     def demonstration(self, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
         """The initial demonstration: times (T,) from 0 at ``rate_hz`` and poses (T, 6)."""
@@ -149,6 +151,11 @@ def stiffness_cost(stiffness: np.ndarray, max_stiffness_n_per_m: float) -> float
     """c_s: the mean of the X, Y and Z stiffness over the episode, divided by the maximum allowed (4.3.3), the
     run's upper stiffness bound (1500 N/m by default)."""
     return float(np.mean(stiffness[:, :3]) / max_stiffness_n_per_m)
+
+
+def named_weights(task: Task) -> dict[str, float]:
+    """The weight of each weighted cost component of ``task`` (eqs. 4.1 and 4.3), by name."""
+    return dict(zip(task.weight_names, map(float, task.config.cost_weights), strict=True))
 
 
 def weighted_total(components: dict[str, float], weights: dict[str, float]) -> float:

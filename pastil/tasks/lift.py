@@ -15,14 +15,15 @@ import numpy as np
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
 from pastil.tasks.base import (Q_GRIPPER_DOWN, MassChange, Scene, check_mass_range, place_end_effector,
-                               stiffness_cost, weighted_total)
+                               named_weights, stiffness_cost, weighted_total)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 
 @dataclass(frozen=True)
 class LiftConfig:
     """Parameters of the Lift task (m, kg, s). The arc is centred on the X axis, radius and sweep our choice;
-    ``demo_z_rise_m`` is how far the demonstration's Z rises over the episode (4.4.5; see :meth:`LiftTask.demonstration`).
+    ``demo_z_rise_m`` is how far the demonstration's Z rises over the episode (4.4.5; see :meth:`LiftTask.demonstration`);
+    ``cost_weights`` weigh (c_MSE, c_maxz, c_s) in eq. 4.3 (equal there).
     """
 
     duration_s: float = 5.2
@@ -38,6 +39,7 @@ class LiftConfig:
     mse_scale_m2: float = 0.1
     max_deviation_scale_m: float = 0.45
     demo_z_rise_m: float = 0.0
+    cost_weights: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
     def __post_init__(self):
         check_mass_range(self.heavy_mass_range_kg)
@@ -49,6 +51,7 @@ class LiftTask:
     """Section 4.4."""
 
     name = "lift"
+    weight_names = ("c_mse", "c_maxz", "c_s")
     cost_ranges = {"c_mse": (0.0, 10.0), "c_maxz": (0.0, 2.0), "c_s": (0.0, 1.0), "total": (0.0, 5.0)}
 
     def __init__(self, config: LiftConfig | None = None):
@@ -83,7 +86,7 @@ class LiftTask:
         return PointOracle(self.config.oracle, (0.0, 0.0, self.config.height_m))
 
     def cost(self, t_s, pose, stiffness, bodies, *, stiffness_max_n_per_m=PolicyConfig.stiffness_max_n_per_m):
-        """Eq. 4.3 with equal weights: c_MSE = mean (z - 0.45)^2 / 0.1, c_maxz = max |z - 0.45| / 0.45, c_s."""
+        """Eq. 4.3 (equal weights by default): c_MSE = mean (z - 0.45)^2 / 0.1, c_maxz = max |z - 0.45| / 0.45, c_s."""
         c = self.config
         dz = pose[:, 2] - c.height_m
         parts = {
@@ -91,5 +94,5 @@ class LiftTask:
             "c_maxz": float(np.max(np.abs(dz)) / c.max_deviation_scale_m),
             "c_s": stiffness_cost(stiffness, stiffness_max_n_per_m),
         }
-        parts["total"] = weighted_total(parts, {"c_mse": 1.0, "c_maxz": 1.0, "c_s": 1.0})
+        parts["total"] = weighted_total(parts, named_weights(self))
         return parts

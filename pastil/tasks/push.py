@@ -53,6 +53,7 @@ class PushTask:
     """Section 4.3."""
 
     name = "push"
+    weight_names = ("c_y", "c_t", "c_s")
     #: Inclusive ranges of each cost component; the conformance test checks them.
     cost_ranges = {"c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.0), "total": (0.0, 2.0)}
 

@@ -54,6 +54,7 @@ class ReuseTask:
     """Section 4.5."""
 
     name = "reuse"
+    weight_names = ("c_y", "c_t", "c_s")
     cost_ranges = {
         "c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.5), "total": (0.0, 2.5),
         "initial_c_y": (0.0, 2.0), "initial_c_t": (0.0, 1.0), "initial_penalty": (0.0, 0.5),
