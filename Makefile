@@ -1,4 +1,6 @@
 # The README's quick start: `make reproduce` and `make test`, each works on a fresh machine with Python 3.11.
+# Both install the exact versions of constraints.txt (bit-identical data needs fixed versions); setup.cfg keeps
+# ranges for people who manage their own environment.
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
@@ -8,12 +10,12 @@ BIN := $(VENV)/bin
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
 
-$(VENV)/.installed: $(BIN)/python setup.cfg pyproject.toml
-	$(BIN)/pip install -q -e .
+$(VENV)/.installed: $(BIN)/python setup.cfg pyproject.toml constraints.txt
+	$(BIN)/pip install -q -c constraints.txt -e .
 	touch $@
 
 $(VENV)/.installed-test: $(VENV)/.installed
-	$(BIN)/pip install -q -e '.[test,cluster,docs]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,cluster,docs]'
 	touch $@
 
 reproduce: $(VENV)/.installed

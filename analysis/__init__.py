@@ -1,1 +1,5 @@
-"""Figures and tables regenerated from pastil's HDF5 files alone; nothing here runs a simulation."""
+"""Figures and tables regenerated from pastil's HDF5 files alone; nothing here runs a simulation.
+
+A top-level package installed beside ``pastil`` (docs/reproduction-notes.md, "Package layout: analysis"); importing
+it selects no matplotlib backend.
+"""

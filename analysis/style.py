@@ -4,11 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import seaborn as sns  # noqa: E402
+# No backend is chosen here: a notebook keeps its inline plots; the command line picks Agg for its own process.
+import matplotlib.pyplot as plt
+import seaborn as sns
 
 #: Names of the six Cartesian DOFs, in the order of every (T, 6) array.
 DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")

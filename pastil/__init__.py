@@ -7,14 +7,9 @@ Layers, from the ground up (each imports only from layers below it):
 - ``pastil.episode``: one execution of a reference under impedance control, with optional external forces.
 - ``pastil.tasks``: the thesis's tasks, their oracles and costs.
 - ``pastil.studies``: the appendix studies; ``pastil.bench``: the benchmark; ``pastil.cli``: the command line.
+
+Importing pastil changes nothing around it: no environment variable, no matplotlib backend, no warning filter
+(the command line sets those for its own process; see :mod:`pastil.threads`).
 """
-
-import os as _os
-
-# The math here is thousands of tiny matrix products; BLAS worker threads only add contention (measured 10x
-# slower on a shared 2-core machine), and sweeps parallelise over processes instead. Set before numpy loads;
-# a user's explicit setting wins.
-for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS"):
-    _os.environ.setdefault(_var, "1")
 
 __version__ = "0.1.0"

@@ -1,14 +1,55 @@
-"""The ``pastil`` command: parse, call one function, print. Errors become one line and a non-zero exit."""
+"""The ``pastil`` command: parse, call one function, print. Errors become one line and a non-zero exit.
+
+Data (paths written, summaries, tables) goes to stdout, diagnostics (progress, skips, errors) to stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
+import os
 import sys
 from pathlib import Path
 
+from pastil import __version__
 from pastil.errors import PastilError, one_line_warnings
+from pastil.threads import limit_blas_threads
 
 DEFAULT_OUT = Path("data")
+
+
+def _seeds(text: str | None, default: tuple[int, ...] | None = None) -> tuple[int, ...] | None:
+    """``--seeds`` of every command, in the syntax of :func:`pastil.sweep.grid.parse_seeds` (``0-19,3``); parsed
+    here rather than by argparse, so that a bad value is one line like every other error."""
+    from pastil.sweep.grid import parse_seeds
+
+    return default if text is None else parse_seeds(text)
+
+
+def _one_seed(text: str) -> int:
+    """``run --seed``: one seed, in the same syntax."""
+    try:
+        return int(text)  # a negative one is refused by the run, as from Python
+    except ValueError:
+        seeds = _seeds(text)
+    if len(seeds) != 1:
+        raise ValueError(f"a run has one seed, got {text!r}; for several: pastil sweep --seeds {text}")
+    return seeds[0]
+
+
+def _analysis(module: str):
+    """Import ``analysis.<module>``, refusing an ``analysis`` that is not pastil's (a user's own module of that name
+    earlier on ``sys.path``), which would otherwise fail with a puzzling ImportError."""
+    import importlib
+
+    found = importlib.import_module("analysis")
+    ours = Path(__file__).resolve().parent.parent / "analysis"
+    where = Path(getattr(found, "__file__", None) or getattr(found, "__path__", ["?"])[0]).resolve()
+    if where.parent != ours:
+        raise PastilError(f"the module 'analysis' at {where} shadows pastil's analysis package ({ours}); "
+                          "rename it or run from another folder")
+    return importlib.import_module(f"analysis.{module}")
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
@@ -16,7 +57,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
     names = list(STUDIES) if args.name == "all" else [args.name]
     for name in names:
-        for path in run_study(name, args.out, seed=args.seed, gui=args.gui, force=args.force):
+        for path in run_study(name, args.out, seed=_one_seed(args.seed), gui=args.gui, force=args.force):
             print(path)
     return 0
 
@@ -62,10 +103,11 @@ class _Progress:
 def _cmd_run(args: argparse.Namespace) -> int:
     from pastil.run import run_to_file
 
-    progress = _Progress(f"{args.task} {args.learner} seed {args.seed}")
+    seed = _one_seed(args.seed)
+    progress = _Progress(f"{args.task} {args.learner} seed {seed}")
     try:
         path, record = run_to_file(
-            args.task, args.learner, seed=args.seed, out_dir=args.out, variant=args.variant, profile=args.profile,
+            args.task, args.learner, seed=seed, out_dir=args.out, variant=args.variant, profile=args.profile,
             rounds=args.rounds,
             toml_path=args.config, assignments=args.set, force=args.force, progress=progress, gui=args.gui,
         )
@@ -80,13 +122,28 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_config(args: argparse.Namespace) -> int:
+    from pastil.config import to_toml
+    from pastil.run import resolve_config
+
+    cfg = resolve_config(args.task, args.learner, args.variant, profile=args.profile, toml_path=args.config,
+                         assignments=args.set, rounds=args.rounds)
+    default = resolve_config(args.task, args.learner)
+    print(f"# pastil {__version__}: the configuration of `pastil run {args.task} --learner {args.learner} "
+          f"--variant {args.variant} --profile {args.profile}`{' with overrides' if args.set or args.config else ''}.")
+    print("# Every key is set; `pastil run ... --config THIS.toml` reads it back. A default is the task's and")
+    print("# learner's under the default profile and variant; a unit is the one the key's name ends in.")
+    print(to_toml(cfg, default), end="")
+    return 0
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from analysis.figures import all_figures, study_figures
-    from analysis.tables import write_tables
     from pastil.dataset import open_run
     from pastil.studies import study_name
     from pastil.sweep import manifest as sweep_manifest
 
+    all_figures, study_figures = _analysis("figures").all_figures, _analysis("figures").study_figures
+    write_tables = _analysis("tables").write_tables
     runs, studies = [], []
     # A sweep nested in the folder (a reproduction's other profile) is another configuration: never averaged in.
     nested = sorted(m.parent for m in Path(args.data).rglob(sweep_manifest.MANIFEST) if m.parent != Path(args.data))
@@ -115,35 +172,44 @@ def _cmd_figures(args: argparse.Namespace) -> int:
                   f"left out: {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}", file=sys.stderr)
     if not runs and not studies:
         raise PastilError(f"no complete run or study files under {args.data}")
-    written = (all_figures(runs, args.out) + write_tables(runs, args.out)) if runs else []
-    for path in written + [p for study in studies for p in study_figures(study, args.out)]:
+    # the analysis says which figures it skips on stdout; here stdout is the list of files written
+    with contextlib.redirect_stdout(sys.stderr):
+        written = (all_figures(runs, args.out) + write_tables(runs, args.out)) if runs else []
+        written += [p for study in studies for p in study_figures(study, args.out)]
+        if runs:  # the claims read the runs and the studies found beside them
+            claims = _analysis("claims")
+            verdicts = claims.evaluate(runs, {study_name(p): p for p in studies})
+            written += claims.write_scorecard(verdicts, args.out)
+    for path in written:
         print(path)
     return 0
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from pastil.sweep.grid import parse_seeds
     from pastil.tuning import CANDIDATES, TUNING_SEEDS, best, tune
 
     learners = list(CANDIDATES) if args.learners == "all" else args.learners.split(",")
     tasks = args.tasks.split(",")
-    seeds = list(parse_seeds(args.seeds)) if args.seeds else list(TUNING_SEEDS)
 
     def progress(n, total, row):
         print(f"[{n}/{total}] {row['learner']} candidate {row['candidate']} {row['task']} seed {row['seed']}: "
               f"relative final cost {row['relative_final_cost']:.3f} {row['failure']}", file=sys.stderr, flush=True)
 
-    table = tune(learners, tasks, seeds, profile=args.profile, assignments=args.set, rounds=args.rounds,
-                 workers=args.workers, out=args.out, progress=progress)
+    with contextlib.redirect_stdout(sys.stderr):  # the sensitivity figure's skip messages
+        table = tune(learners, tasks, list(_seeds(args.seeds, TUNING_SEEDS)), profile=args.profile,
+                     assignments=args.set, rounds=args.rounds, workers=args.workers, out=args.out, progress=progress)
     print(best(table).reset_index().to_string(index=False))
-    print(f"wrote tuning.csv, best.csv and the sensitivity figure (profile {args.profile}) to {args.out}")
+    print(f"wrote tuning.csv, best.csv and the sensitivity figure (profile {args.profile}) to {args.out}",
+          file=sys.stderr)
     return 0
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from pastil.sweep import PRESETS, Block, Grid, load_grid, run_sweep
 
-    flags = {k: getattr(args, k) for k in ("tasks", "learners", "variants", "seeds") if getattr(args, k)}
+    flags = {k: getattr(args, k) for k in ("tasks", "learners", "variants") if getattr(args, k)}
+    if args.seeds:
+        flags["seeds"] = _seeds(args.seeds)
     if args.preset and args.grid:
         raise ValueError("give --preset or --grid, not both")
     if (args.preset or args.grid) and flags:
@@ -169,103 +235,154 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
-    from pastil.dataset import summary
-    from pastil.sweep.manifest import summary as sweep_summary
+    from pastil import dataset
+    from pastil.sweep import manifest
 
-    status = 0
-    for i, path in enumerate(args.files):
+    def facts(path: Path):
+        if not path.is_dir():
+            return dataset.summary_data(path) if args.json else dataset.summary(path)
+        if (path / manifest.MANIFEST).exists():
+            return manifest.summary_data(path) if args.json else manifest.summary(path)
+        return dataset.folder_summary_data(path) if args.json else dataset.folder_summary(path)
+
+    status, found = 0, []
+    for path in args.files:
         try:
-            text = sweep_summary(path) if path.is_dir() else summary(path)
+            found.append(facts(path))
         except PastilError as exc:
             # one bad file among many is reported and the others still shown
             print(f"pastil: error: {exc}", file=sys.stderr)
             status = 1
             continue
-        print(("\n" if i else "") + text)
+        if not args.json:
+            print(("\n" if len(found) > 1 else "") + found[-1])
+    if args.json:
+        print(json.dumps(found, indent=1))
     return status
 
 
 def _cmd_attribution(args: argparse.Namespace) -> int:
-    from analysis.attribution import write_attribution
     from pastil.attribution import parse_configurations, run_attribution
 
+    write_attribution = _analysis("attribution").write_attribution
     names = parse_configurations(args.configurations)  # an unknown name fails before any work
     if not args.analyse_only:
-        run_attribution(args.out, args.seeds, rounds=args.rounds, configurations=names, workers=args.workers,
-                        tasks=args.tasks, learners=args.learners, extra=args.set, force=args.force)
+        # its line per configuration (runs done, wall time) is the attribution's report, on stdout
+        run_attribution(args.out, _seeds(args.seeds), rounds=args.rounds, configurations=names,
+                        workers=args.workers, tasks=args.tasks, learners=args.learners, extra=args.set,
+                        force=args.force)
     for path in write_attribution(args.out, names if args.configurations else None):
         print(path)
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from pastil.studies import STUDIES
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """Every option's default in its help, unless the help already says it or there is none to show."""
 
-    parser = argparse.ArgumentParser(prog="pastil", description=__doc__)
+    def _get_help_string(self, action: argparse.Action) -> str:
+        # by identity: a default of 0 is shown, though 0 == False
+        shown = not any(action.default is nothing for nothing in (None, False, argparse.SUPPRESS))
+        if not shown or action.default == [] or "(default" in (action.help or ""):
+            return action.help or ""
+        return super()._get_help_string(action)
+
+
+def _out_help(what: str, default: Path) -> str:
+    return f"{what} (default: {default}, under the current folder)"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from pastil.learning import LEARNERS
+    from pastil.profiles import PROFILES
+    from pastil.studies import STUDIES
+    from pastil.tasks import TASKS
+    from pastil.variants import VARIANTS
+
+    parser = argparse.ArgumentParser(
+        prog="pastil", formatter_class=_Help,
+        description="PASTIL and HA-PASTIL, interactive imitation learning of position and stiffness, reproduced in "
+                    "PyBullet: run, sweep and inspect learning runs, and draw the thesis's figures and tables.",
+        epilog="`pastil COMMAND --help` gives a command's options and their defaults.")
+    parser.add_argument("--version", action="version", version=f"pastil {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    study = sub.add_parser(
-        "study",
-        help="run an appendix study (writes HDF5 and figures)",
-        description="Studies: " + "; ".join(f"{k}: {v[1]}" for k, v in STUDIES.items()),
-    )
+    def command(name: str, line: str, more: str = "") -> argparse.ArgumentParser:
+        # ``line`` is the command's entry in ``pastil --help`` and the first line of its own --help
+        return sub.add_parser(name, help=line, description=f"{line} {more}".strip(), formatter_class=_Help)
+
+    profile_help = "; ".join(f"{k}: {v}" for k, v in PROFILES.items())
+
+    def run_options(p: argparse.ArgumentParser) -> None:
+        p.add_argument("task", help=f"one of: {', '.join(TASKS)}")
+        p.add_argument("--learner", default="ha-pastil", help=f"one of: {', '.join(LEARNERS)}")
+        p.add_argument("--rounds", type=int, help="correction rounds (default: 10 for push and lift, 15 for reuse)")
+        p.add_argument("--variant", default="default", help=f"one of: {', '.join(VARIANTS)}")
+        p.add_argument("--profile", default="default", help=f"whose side of every departure: {profile_help}")
+        p.add_argument("--config", type=Path, metavar="FILE",
+                       help="a TOML file of configuration overrides (pastil config prints a complete one)")
+        p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override one setting (after --config), e.g. learner.alpha_n_per_m2=2000 or "
+                            "task.oracle.max_force_n=100; pastil config lists every key")
+
+    study = command("study", "Run an appendix study: simulate, write its HDF5 file and draw its figures.",
+                    "Studies: " + "; ".join(f"{k}: {v[1]}" for k, v in STUDIES.items()))
     study.add_argument("name", help=f"one of: {', '.join(STUDIES)}, or 'all'")
-    study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies", help="output folder")
-    study.add_argument("--seed", type=int, default=0, help="seed of the study's random generator")
+    study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies",
+                       help=_out_help("output folder", DEFAULT_OUT / "studies"))
+    study.add_argument("--seed", default="0", help="seed of the study's random generator")
     study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     study.add_argument("--force", action="store_true", help="overwrite existing files")
     study.set_defaults(func=_cmd_study)
 
-    from pastil.learning import LEARNERS
-    from pastil.profiles import PROFILES
-    from pastil.tasks import TASKS
-    from pastil.variants import VARIANTS
-
-    profile_help = "; ".join(f"{k}: {v}" for k, v in PROFILES.items())
-
-    run = sub.add_parser("run", help="learn a task from oracle corrections (Algorithm 1); writes one HDF5 file")
-    run.add_argument("task", help=f"one of: {', '.join(TASKS)}")
-    run.add_argument("--learner", default="ha-pastil", help=f"one of: {', '.join(LEARNERS)} (default ha-pastil)")
-    run.add_argument("--seed", type=int, default=0, help="seed of the run's random generator (>= 0)")
-    run.add_argument("--rounds", type=int, help="correction rounds (default: 10 for push and lift, 15 for reuse)")
-    run.add_argument("--variant", default="default", help=f"one of: {', '.join(VARIANTS)}")
-    run.add_argument("--profile", default="default", help=f"whose side of every departure (default: default): "
-                                                           f"{profile_help}")
-    run.add_argument("--config", type=Path, help="a TOML file of configuration overrides")
-    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override one setting, e.g. learner.alpha=2000 or task.oracle.max_force_n=100")
-    run.add_argument("--out", type=Path, default=DEFAULT_OUT / "runs", help="output folder")
+    run = command("run", "Teach the robot a task from oracle corrections (Algorithm 1); save the run to one HDF5 "
+                         "file.", "Prints the cost of every round and the file written.")
+    run_options(run)
+    run.add_argument("--seed", default="0",
+                     help="seed of the run's random generator, one integer >= 0 (several: pastil sweep --seeds)")
+    run.add_argument("--out", type=Path, default=DEFAULT_OUT / "runs",
+                     help=_out_help("output folder", DEFAULT_OUT / "runs"))
     run.add_argument("--force", action="store_true", help="overwrite an existing run file")
     run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     run.set_defaults(func=_cmd_run)
 
-    figures = sub.add_parser("figures", help="draw the figures and tables of the run and study files under a folder")
+    config = command("config", "Print the configuration a run would use: every key with its value, default and "
+                               "unit, as TOML that --config reads back.", "Nothing is simulated.")
+    run_options(config)
+    config.set_defaults(func=_cmd_config)
+
+    figures = command("figures", "Draw every figure and table from the run and study files under a folder, "
+                                 "without simulating.", "Prints the files written.")
     figures.add_argument("data", type=Path, help="folder searched recursively for run and study files")
-    figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures", help="output folder")
+    figures.add_argument("--out", type=Path, default=DEFAULT_OUT / "figures",
+                         help=_out_help("output folder", DEFAULT_OUT / "figures"))
     figures.set_defaults(func=_cmd_figures)
 
-    tune = sub.add_parser("tune", help="the one tuning procedure of the learners' rates (PASTIL and HA-PASTIL "
-                                       "share one α × β)")
+    tune = command("tune", "Choose the learners' rates: score every candidate on every task and tuning seed.",
+                   "PASTIL and HA-PASTIL share one (alpha, beta); writes tuning.csv, best.csv and a sensitivity "
+                   "figure and prints the best candidates.")
     tune.add_argument("--learners", default="all", help="comma-separated learners, or 'all'")
     tune.add_argument("--tasks", default="push,lift,reuse", help="comma-separated tasks")
-    tune.add_argument("--seeds", help="tuning seeds and ranges, >= 1000 (reported runs use seeds from 0), "
-                                      "e.g. 1000-1002 or 1000,1005 (default 1000-1002)")
+    tune.add_argument("--seeds", help="tuning seeds and ranges, >= 1000 (reported runs use seeds from "
+                                                   "0), e.g. 1000-1002 or 1000,1005 (default 1000-1002)")
     tune.add_argument("--workers", type=int, default=1, help="parallel processes")
-    tune.add_argument("--profile", default="default", help=f"the profile tuned under (default: default): {profile_help}")
+    tune.add_argument("--profile", default="default", help=f"the profile tuned under: {profile_help}")
     tune.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
     tune.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                       help="override one setting of every run (not one a candidate sets), e.g. task.duration_s=2.5")
-    tune.add_argument("--out", type=Path, default=DEFAULT_OUT / "tuning", help="output folder")
+    tune.add_argument("--out", type=Path, default=DEFAULT_OUT / "tuning",
+                      help=_out_help("output folder", DEFAULT_OUT / "tuning"))
     tune.set_defaults(func=_cmd_tune)
 
-    bench = sub.add_parser("bench", help="measure speed as ratios within one run")
+    bench = command("bench", "Measure how fast pastil simulates and learns, as ratios within one run.")
     bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-    bench.add_argument("--only", help="comma-separated benchmark groups")
+    bench.add_argument("--only", help="comma-separated benchmark groups (default: all but sweep)")
     bench.add_argument("--repeats", type=int, default=5, help="interleaved repeats per figure (median)")
     bench.set_defaults(func=_cmd_bench)
 
-    reproduce = sub.add_parser("reproduce", help="the main job: run the reproduction and draw its figures")
-    reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
+    reproduce = command("reproduce", "Reproduce the thesis: every study, then under each profile the sweep, its "
+                                     "figures and tables, and the thesis's claims checked.",
+                        "A rerun keeps what is complete.")
+    reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help=_out_help("output folder", DEFAULT_OUT))
     reproduce.add_argument("--full", action="store_true", help="the thesis preset's sweep instead of the quick one")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
     reproduce.add_argument("--workers", type=int,
@@ -273,11 +390,11 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--rounds", type=int,
                            help="correction rounds of every run (default: the task's); fewer make a smoke test")
     reproduce.add_argument("--profile", default="default,thesis",
-                           help=f"comma-separated profiles to reproduce under (default: both): {profile_help}")
+                           help=f"comma-separated profiles to reproduce under: {profile_help}")
     reproduce.set_defaults(func=_cmd_reproduce)
 
-    sweep = sub.add_parser("sweep", help="a grid of runs on all cores or a Dask cluster; resumable",
-                           description="Runs tasks x learners x variants x seeds; a rerun skips complete files.")
+    sweep = command("sweep", "Run a grid of tasks x learners x variants x seeds on every core or a Dask cluster.",
+                    "A rerun skips complete files and resumes the rest.")
     sweep.add_argument("--preset", help="a named grid: thesis (chapter 5 and the 5.3.3 ablations) or quick")
     sweep.add_argument("--grid", type=Path, metavar="FILE", help="a TOML grid file (see docs/reproduction-notes.md)")
     sweep.add_argument("--tasks", help=f"comma-separated, or all ({', '.join(TASKS)})")
@@ -287,24 +404,27 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
     sweep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override one setting of every run, e.g. task.duration_s=1.0")
-    sweep.add_argument("--profile", help=f"the profile of every run (default: the grid's, else default): {profile_help}")
+    sweep.add_argument("--profile",
+                       help=f"the profile of every run (default: the grid's, else default): {profile_help}")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on a Dask cluster (tcp://host:8786), or 'local' for an embedded LocalCluster")
     sweep.add_argument("--scheduler-timeout", type=float, default=5.0, metavar="S",
-                       help="seconds to wait for the scheduler to answer (default 5)")
-    sweep.add_argument("--out", type=Path, default=DEFAULT_OUT / "sweep", help="sweep directory")
+                       help="seconds to wait for the scheduler to answer")
+    sweep.add_argument("--out", type=Path, default=DEFAULT_OUT / "sweep",
+                       help=_out_help("sweep directory", DEFAULT_OUT / "sweep"))
     sweep.add_argument("--force", action="store_true",
                        help="replace another sweep's manifest and overwrite run files of another configuration")
     sweep.set_defaults(func=_cmd_sweep)
 
-    attribution = sub.add_parser(
-        "attribution", help="which departure from the thesis flips which claim: one factor at a time; resumable",
-        description="Sweeps every configuration (default, thesis, default+FACTOR, thesis-FACTOR, and each "
-                    "alternative from both) into OUT/<configuration>/, then writes the claims x configurations "
-                    "table (CSV, Markdown, figure) into OUT. A rerun skips complete runs.")
-    attribution.add_argument("--out", type=Path, default=DEFAULT_OUT / "attribution", help="attribution folder")
-    attribution.add_argument("--seeds", default="0-9", help="seeds of every configuration (default 0-9)")
+    attribution = command(
+        "attribution", "Find which departure from the thesis flips which of its claims, one factor at a time.",
+        "Sweeps every configuration (default, thesis, default+FACTOR, thesis-FACTOR, and each alternative from "
+        "both) into OUT/<configuration>/, then writes the claims x configurations table (CSV, Markdown, figure) "
+        "into OUT. A rerun skips complete runs.")
+    attribution.add_argument("--out", type=Path, default=DEFAULT_OUT / "attribution",
+                             help=_out_help("attribution folder", DEFAULT_OUT / "attribution"))
+    attribution.add_argument("--seeds", default="0-9", help="seeds of every configuration, e.g. 0-9")
     attribution.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
     attribution.add_argument("--configurations", help="comma-separated configurations (default all; their profiles "
                                                       "are added)")
@@ -319,19 +439,34 @@ def build_parser() -> argparse.ArgumentParser:
                              help="only draw the table and figure from the existing folders")
     attribution.set_defaults(func=_cmd_attribution)
 
-    inspect = sub.add_parser("inspect", help="summarise run files, or a sweep directory's manifest")
-    inspect.add_argument("files", nargs="+", type=Path, metavar="FILE", help="run files (.h5) or sweep directories")
+    inspect = command("inspect", "Summarise run files, a folder of run files, or a sweep directory.",
+                      "Bad files are reported on stderr, one line each, and the others still shown.")
+    inspect.add_argument("files", nargs="+", type=Path, metavar="PATH",
+                         help="run files (.h5), folders of run files, or sweep directories")
+    inspect.add_argument("--json", action="store_true", help="print one JSON list of summaries instead of text")
     inspect.set_defaults(func=_cmd_inspect)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
+    limit_blas_threads()  # before numpy loads: the command line is a process of its own, unlike an import
+    os.environ.setdefault("MPLBACKEND", "Agg")  # the command line draws into files, with or without a display
     one_line_warnings()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        if getattr(args, "out", None) is not None:
+            from pastil.provenance import ensure_writable
+
+            ensure_writable(args.out)  # before anything is simulated, so that no work is lost to it
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return status
+    except BrokenPipeError:
+        # the reader of stdout left (`| head`), which is no error; whatever is still buffered goes nowhere
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (PastilError, ValueError, OSError) as exc:
         print(f"pastil: error: {exc}", file=sys.stderr)
         return 1

@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import inspect
+import json
 import math
 import os
+import re
 import tomllib
 import types
 import typing
@@ -39,6 +42,8 @@ __all__ = [
     "from_dict",
     "keys",
     "check_range",
+    "to_toml",
+    "unit_of",
 ]
 
 C = TypeVar("C")
@@ -60,7 +65,7 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ValueError(f"--set expects key=value (e.g. learner.alpha=2.5), got {item!r}")
+            raise ValueError(f"--set expects key=value (e.g. task.duration_s=2.5), got {item!r}")
         out[key] = value.strip()
     return out
 
@@ -215,6 +220,94 @@ def check_range(name: str, value: float, *, low: float | None = None, high: floa
         raise ValueError(f"{name} must be in {brackets}, got {value!r}")
 
 
+#: Unit of a field from its name's suffix (the convention of every configuration dataclass), longest first.
+_UNIT_SUFFIXES = (
+    ("_nms_per_rad", "N m s/rad"), ("_nm_per_rad", "N m/rad"), ("_n_s_per_m", "N s/m"), ("_n_per_m2", "N/m^2"),
+    ("_n_per_m", "N/m"), ("_n_m", "N m"), ("_m2", "m^2"), ("_kg", "kg"), ("_rad", "rad"), ("_m", "m"), ("_s", "s"),
+    ("_n", "N"),
+)
+
+
+def unit_of(name: str) -> str:
+    """The unit a field name declares by its suffix (``max_force_n`` -> ``"N"``), or ``""`` when it has none."""
+    return next((unit for suffix, unit in _UNIT_SUFFIXES if name.endswith(suffix)), "")
+
+
+def to_toml(cfg: Any, default: Any = None) -> str:
+    """The configuration as a TOML document that :func:`resolve` reads back to ``cfg``, every key commented.
+
+    Parameters
+    ----------
+    cfg : dataclass instance
+        The configuration to write (nested frozen dataclasses).
+    default : dataclass instance, optional
+        The same configuration at its defaults; each key's comment then gives its default value.
+
+    Returns
+    -------
+    str
+        Scalars of a group before its sub-tables (``[task.oracle]``); above each key, a comment of its default, its
+        unit (from the name's suffix) and the first sentence of its docstring entry. ``None``, which TOML
+        cannot express, is written ``"none"``, as on the command line.
+    """
+    lines: list[str] = []
+    _toml_group(cfg, default, "", lines)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _toml_group(cfg: Any, default: Any, prefix: str, lines: list[str]) -> None:
+    groups = []
+    described = _attribute_docs(type(cfg))
+    for f, _ in _fields(cfg):
+        value = getattr(cfg, f.name)
+        ref = None if default is None else getattr(default, f.name)
+        if dataclasses.is_dataclass(value):
+            groups.append((f.name, value, ref))
+            continue
+        unit = f" {unit_of(f.name)}" if unit_of(f.name) else ""
+        note = [f"default {_toml_value(ref)}{unit}" if default is not None else unit.strip(), described.get(f.name)]
+        if any(note):
+            lines.append("# " + ". ".join(n for n in note if n))
+        lines.append(f"{f.name} = {_toml_value(value)}")
+    for name, value, ref in groups:
+        lines += ["", f"[{prefix}{name}]"]
+        _toml_group(value, ref, f"{prefix}{name}.", lines)
+
+
+def _toml_value(value: Any) -> str:
+    if value is None:
+        return '"none"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a TOML basic string
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ValueError(f"cannot write {value!r} ({type(value).__name__}) as TOML")
+
+
+def _attribute_docs(cls: type) -> dict[str, str]:
+    """Field name -> first sentence of its entry under ``Attributes`` in the numpydoc of ``cls`` or a base."""
+    entries: dict[str, list[str]] = {}
+    for klass in reversed(cls.__mro__):
+        doc = inspect.cleandoc(klass.__doc__ or "").splitlines()
+        if "Attributes" not in doc:
+            continue
+        text: list[str] = []
+        for line in doc[doc.index("Attributes") + 2:]:
+            if line and not line.startswith(" "):
+                if " : " not in line:
+                    break  # the next section
+                text = []  # shared by the names of a "a, b : float" entry
+                entries.update((name.strip(), text) for name in line.split(" : ")[0].split(","))
+            else:
+                text.append(line.strip())
+    # a sentence ends at a full stop before a capital ("eq. 2.2" does not end one)
+    return {name: re.split(r"\.\s+(?=[A-Z])", " ".join(text).strip())[0].rstrip(".") for name, text in entries.items()}
+
+
 # --------------------------------------------------------------------------------------------------------------
 
 @dataclasses.dataclass(frozen=True)
@@ -340,8 +433,9 @@ def _coerce(hint: Any, value: Any, key: str, from_text: bool) -> Any:
 
     if _is_union(hint):
         args = [a for a in typing.get_args(hint) if a is not type(None)]
+        # TOML has no null: "none" there is the same spelling as on the command line (to_toml writes it)
         if type(None) in typing.get_args(hint) and (
-            value is None or (from_text and str(value).strip().lower() in ("none", "null"))
+            value is None or ((from_text or isinstance(value, str)) and str(value).strip().lower() in ("none", "null"))
         ):
             return None
         for arg in args:

@@ -416,6 +416,84 @@ def summary(path: str | os.PathLike) -> str:
     return "\n".join(lines)
 
 
+def summary_data(path: str | os.PathLike) -> dict[str, Any]:
+    """The facts of :func:`summary` as a JSON-able dict (``pastil inspect --json``)."""
+    run = read_run(path)
+    with open_run(path) as f:
+        written = {k: (f.attrs[k].item() if hasattr(f.attrs[k], "item") else str(f.attrs[k]))
+                   for k in ("created_utc", "pastil_version", "git_commit", "schema_version") if k in f.attrs}
+
+    def execution(rec: FinalRecord) -> dict[str, Any]:
+        return {"cost": rec.cost, "events": [[name, t] for name, t in rec.events]}
+
+    return {"path": str(path), "kind": "run", "task": run.task, "learner": run.learner, "variant": run.variant,
+            "seed": run.seed, "profile": run.config.get("profile", "default"),
+            "changed_settings": changed_settings(run), "written": written, "samples": int(run.t_s.shape[0]),
+            "rounds": [{"index": r.index, "cost": r.cost} for r in run.rounds],
+            "final": execution(run.final) if run.final is not None else None,
+            "evaluations": {name: execution(rec) for name, rec in run.evaluations.items()}}
+
+
+def folder_summary_data(folder: str | os.PathLike) -> dict[str, Any]:
+    """``pastil inspect DIR --json`` of a folder of run files that is not a sweep: the ``*.h5`` directly in it.
+
+    Returns
+    -------
+    dict
+        ``runs`` (how many complete run files), ``groups`` (per task, learner and variant: the seeds and the mean
+        final cost) and ``skipped`` (file -> why it is not a complete run file).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        The folder holds no ``.h5`` file at all.
+    """
+    runs, skipped = [], {}
+    for path in sorted(Path(folder).glob("*.h5")):
+        try:
+            open_run(path).close()
+            runs.append(path)
+        except DataFileError as exc:
+            skipped[str(path)] = str(exc)
+    if not runs and not skipped:
+        raise DataFileError(f"{folder}: no run files (*.h5) and no sweep manifest")
+    groups = []
+    if runs:
+        table = costs_table(runs)
+        final = table[(table["label"] == "final") & (table["component"] == "total")]
+        for (task, learner, variant), g in table.groupby(["task", "learner", "variant"], sort=False):
+            costs = final[(final["task"] == task) & (final["learner"] == learner) & (final["variant"] == variant)]
+            groups.append({"task": task, "learner": learner, "variant": variant,
+                           "seeds": sorted(int(s) for s in g["seed"].unique()),
+                           "mean_final_cost": float(costs["value"].mean()) if len(costs) else None})
+    return {"path": str(folder), "kind": "folder", "runs": len(runs), "groups": groups, "skipped": skipped}
+
+
+def folder_summary(folder: str | os.PathLike) -> str:
+    """A few lines for ``pastil inspect DIR`` of a folder of run files that is not a sweep."""
+    data = folder_summary_data(folder)
+    lines = [str(folder), f"  runs         {data['runs']} complete run files"
+             + (f", {len(data['skipped'])} other .h5 files" if data["skipped"] else "")]
+    if data["groups"]:
+        lines.append("  per task / learner / variant: seeds, mean final cost")
+        for g in data["groups"]:
+            cost = "-" if g["mean_final_cost"] is None else f"{g['mean_final_cost']:.4g}"
+            lines.append(f"    {g['task']} / {g['learner']} / {g['variant']}: {_seeds_text(g['seeds'])}, {cost}")
+    lines += [f"  skipped      {reason}" for reason in data["skipped"].values()]
+    return "\n".join(lines)
+
+
+def _seeds_text(seeds: list[int]) -> str:
+    """``[0, 1, 2, 5]`` -> ``"0-2,5"``, the syntax of every ``--seeds``."""
+    parts: list[str] = []
+    for seed in seeds:
+        if parts and int(parts[-1].rpartition("-")[2]) == seed - 1:
+            parts[-1] = f"{parts[-1].partition('-')[0]}-{seed}"
+        else:
+            parts.append(str(seed))
+    return ",".join(parts)
+
+
 def changed_settings(run: RunRecord) -> dict[str, Any]:
     """The settings of a run (dotted keys) that differ from the default profile's configuration of its task,
     learner and variant, with their values. A key missing from an older file has its default."""

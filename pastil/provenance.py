@@ -7,6 +7,7 @@ import datetime as _dt
 import json
 import os
 import subprocess
+import tempfile
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -14,7 +15,7 @@ import h5py
 import numpy as np
 
 from pastil import __version__
-from pastil.errors import DataFileError, OutputExistsError
+from pastil.errors import DataFileError, OutputExistsError, PastilError
 
 #: Identifies a file as written by pastil; readers refuse files without it.
 FORMAT_NAME = "pastil"
@@ -54,6 +55,33 @@ def stamp(f: h5py.File, *, kind: str, schema_version: int, config: dict[str, Any
         f.attrs[key] = value
     f.attrs["git_commit"] = git_commit()
     f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def ensure_writable(folder: str | os.PathLike) -> Path:
+    """Prove ``folder`` writable by creating it and a file in it, then removing both: called before any work whose
+    result would be written there, so that no simulation is lost to an output that cannot be written. The file
+    system is left as it was (a command refused later for another reason leaves no empty folder); the writers
+    create the folder when they write.
+
+    Raises
+    ------
+    pastil.errors.PastilError
+        The folder cannot be created or written (the message names it and says why).
+    """
+    folder = Path(folder)
+    missing = [d for d in (folder, *folder.parents) if not d.exists()]  # deepest first
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".pastil-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise PastilError(f"cannot write to {folder}: {exc.strerror or exc}") from None
+    finally:
+        for d in missing:
+            with contextlib.suppress(OSError):
+                d.rmdir()
+    return folder
 
 
 def _partial_name(path: Path, pid: int) -> Path:

@@ -10,7 +10,7 @@ process.
 from __future__ import annotations
 
 import dataclasses
-import os
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -24,6 +24,7 @@ from pastil.errors import OutputExistsError, PastilError, UnstableSimulationErro
 from pastil.learning import SEGMENT_NAMES, make_learner, learner_config
 from pastil.policy import Policy, PolicyConfig
 from pastil.profiles import check_profile, profile_overrides
+from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.sim.world import World
 from pastil.tasks import TASKS, make_task
@@ -230,14 +231,23 @@ def run_file_name(task: str, learner: str, variant: str, seed: int) -> str:
 
 
 def check_output(path: Path, *, force: bool) -> None:
-    """Refuse, before any simulation, an output that exists (unless ``force``) or cannot be written."""
+    """Refuse, before any simulation, an output that exists (unless ``force``) or cannot be written (its folder is
+    created and a file written and removed there)."""
     if path.exists() and not force:
         raise OutputExistsError(f"{path} exists; pass --force to overwrite it")
-    folder = path.parent
-    while not folder.exists():
-        folder = folder.parent
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise PastilError(f"cannot write to {path.parent}: {folder} is not writable")
+    ensure_writable(path.parent)
+
+
+def _rescue(record: RunRecord, path: Path) -> Path | None:
+    """Write ``record`` under ``path``'s name in a new folder of the current directory, else of the temporary
+    directory; return where, or None if neither can be written."""
+    for parent in (Path.cwd(), Path(tempfile.gettempdir())):
+        try:
+            folder = Path(tempfile.mkdtemp(prefix="pastil-rescued-", dir=parent))
+            return write_run(folder / path.name, record)
+        except (OSError, PastilError):
+            continue
+    return None
 
 
 def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: str = "default",
@@ -250,4 +260,9 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)
     record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, gui=gui)
-    return write_run(path, record, force=force), record
+    try:
+        return write_run(path, record, force=force), record
+    except (OSError, OutputExistsError) as exc:  # e.g. a full disk, or another process wrote the file meanwhile
+        rescued = _rescue(record, path)
+        kept = f"the run is kept in {rescued}" if rescued else "no other folder could be written, the run is lost"
+        raise PastilError(f"cannot write {path} ({getattr(exc, 'strerror', None) or exc}); {kept}") from None

@@ -2,8 +2,17 @@
 
 import contextlib
 import io
+import os
 
 import pytest
+
+from pastil.threads import limit_blas_threads
+
+# The test session is pastil's own process, like the command line: one BLAS thread (set before numpy loads) and
+# figures drawn into files only, for the tests and the sweep workers they start (the docs build, a user's program,
+# gets the backend back: tests/test_docs.py).
+limit_blas_threads()
+os.environ.setdefault("MPLBACKEND", "Agg")
 
 #: Rounds of every run of the small reproduction: the quick preset's grid (every task, learner and ablation, two
 #: seeds) with short learning, so every figure and table has its data within a minute on two cores.

@@ -22,6 +22,7 @@ from typing import Any, Iterator
 
 from pastil.errors import PastilError, one_line_warnings
 from pastil.sweep.grid import RunSpec
+from pastil.threads import one_blas_thread_for_children
 
 __all__ = ["Outcome", "Backend", "run_one", "open_backend", "INSTALL_HINT"]
 
@@ -74,6 +75,7 @@ def _init_local_worker(parent_pid: int) -> None:
     # exits instead of computing results nobody will read.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     one_line_warnings()
+    os.environ.setdefault("MPLBACKEND", "Agg")  # a worker draws only into files (a study's figures), never a window
 
     def watch() -> None:
         while os.getppid() == parent_pid:
@@ -151,7 +153,8 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
             max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
             initializer=_init_local_worker, initargs=(os.getpid(),))
         try:
-            yield Backend(pool, f"{workers} local worker process{'es' if workers > 1 else ''}")
+            with one_blas_thread_for_children():  # the pool starts its workers as runs are submitted
+                yield Backend(pool, f"{workers} local worker process{'es' if workers > 1 else ''}")
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
         return
@@ -161,6 +164,7 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
         raise PastilError(f"--scheduler needs Dask distributed, which is not installed: {INSTALL_HINT}") from None
     with contextlib.ExitStack() as stack:
         if scheduler == "local":
+            stack.enter_context(one_blas_thread_for_children())
             cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                                        dashboard_address=None, silence_logs=logging.ERROR))
             client = stack.enter_context(Client(cluster))

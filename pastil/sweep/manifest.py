@@ -21,7 +21,7 @@ from pastil import __version__
 from pastil.errors import PastilError
 
 __all__ = ["MANIFEST", "FAILURES", "KIND", "SCHEMA_VERSION", "grid_hash", "new", "load", "save",
-           "write_failures", "summary"]
+           "write_failures", "summary", "summary_data"]
 
 MANIFEST = "manifest.json"
 FAILURES = "failures.csv"
@@ -130,3 +130,18 @@ def summary(folder: str | os.PathLike) -> str:
         lines.append(f"  failures     (also in {Path(folder) / FAILURES})")
         lines += [f"    {r['file']}: {r['reason']}" for r in failed]
     return "\n".join(lines)
+
+
+def summary_data(folder: str | os.PathLike) -> dict[str, Any]:
+    """The facts of :func:`summary` as a JSON-able dict (``pastil inspect DIR --json``): counts by status, and
+    each run's file, identity, status and failure reason."""
+    manifest = load(folder)
+    if manifest is None:
+        raise PastilError(f"{folder}: no {MANIFEST}; not a sweep directory (pass run files to inspect them)")
+    runs = manifest["runs"]
+    counts = collections.Counter(r["status"] for r in runs)
+    return {"path": str(folder), "kind": "sweep", "grid_hash": manifest["grid_hash"],
+            "pastil_version": manifest["pastil_version"], "created_utc": manifest["created_utc"],
+            "updated_utc": manifest["updated_utc"], "status": {s: counts.get(s, 0) for s in (DONE, FAILED, PENDING)},
+            "runs": [{k: r.get(k) for k in ("file", "task", "learner", "variant", "seed", "status", "reason")}
+                     for r in runs]}
