@@ -80,11 +80,13 @@ def stem(number: str, kind: str = "fig") -> str:
 
 def expected_files(out: Path) -> list[Path]:
     """Every file :func:`pastil.reproduce.reproduce` promises under ``out``: figures as PNG and PDF (run figures
-    in ``figures/``, the studies' in ``studies/figures/``), tables as CSV and Markdown in ``tables/``."""
+    in ``figures/``, the studies' in ``studies/figures/``), tables and the claims' scorecard as CSV and Markdown in
+    ``tables/``."""
     out = Path(out)
     files = []
     for entry in GALLERY:
         folder = out / "figures" if entry.source == "runs" else out / "studies" / "figures"
         files += [folder / f"{stem(n)}.{ext}" for n in entry.numbers for ext in ("png", "pdf")]
-    files += [out / "tables" / f"{stem(n, 'table')}.{ext}" for n in TABLES for ext in ("csv", "md")]
+    files += [out / "tables" / f"{name}.{ext}" for name in (*(stem(n, "table") for n in TABLES), "scorecard")
+              for ext in ("csv", "md")]
     return files

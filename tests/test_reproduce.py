@@ -40,7 +40,7 @@ def test_the_catalog_promises_every_figure_the_issue_lists():
 def test_every_promised_figure_and_table_is_written_and_nothing_is_skipped(reproduction):
     out, printed = reproduction
     made = {p for folder in ("figures", "studies/figures", "tables") for p in (out / folder).iterdir()
-            if re.match(r"(fig|table)_", p.name)}
+            if re.match(r"(fig|table)_|scorecard\.", p.name)}
     assert made == set(expected_files(out))
     assert all(p.stat().st_size > 0 for p in made)
     assert "skip " not in printed, [line for line in printed.splitlines() if "skip " in line]
@@ -96,9 +96,16 @@ def test_table_5_4_is_the_mean_of_the_three_stiffness_evaluations(reproduction):
 def test_the_report_names_the_outputs_and_checks_each_claim(reproduction):
     out, printed = reproduction
     assert f"figures: {out / 'figures'}" in printed and f"tables:  {out / 'tables'}" in printed
-    claims = printed.split("the thesis's qualitative claims, checked against these runs:")[1]
-    verdicts = re.findall(r"^  \[(supported|NOT supported|not checked)\]", claims, flags=re.M)
-    assert len(verdicts) >= 6, claims
+    from analysis.claims import CLAIMS
+
+    scorecard = printed.split("the scorecard: the thesis's qualitative claims")[1]
+    verdicts = re.findall(r"^  \[(supported|not supported|not computable)\]", scorecard, flags=re.M)
+    assert len(verdicts) == len(CLAIMS), scorecard
+    # the smoke reproduction has every run and study a claim reads: only the claims about later rounds than its
+    # short learning has are left undecided
+    undecided = [line for line in scorecard.splitlines() if line.startswith("  [not computable]")]
+    assert all(re.search(r"needs \w* ?runs of (more than|at least) \d+ rounds", line) for line in undecided), undecided
+    assert (out / "tables" / "scorecard.csv").read_text().count("\n") == len(CLAIMS) + 1
 
 
 def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction):
@@ -140,7 +147,8 @@ def test_the_thesis_profile_is_reproduced_beside_ours_with_its_own_tables_and_cl
             assert config["profile"] == "thesis" and config["controller"]["inertia"] == "unit"
             assert config["policy"]["forcing"] == "pydmps" and config["robot_model"] == "identified-damped"
     assert {p.name for p in (thesis / "tables").glob("table_*.md")} == {f"table_5_{i}.md" for i in range(1, 5)}
-    assert printed.count("the thesis's qualitative claims, checked against these runs:") == 2
+    assert printed.count("the scorecard: the thesis's qualitative claims") == 2
+    assert (thesis / "tables" / "scorecard.md").is_file()
     assert "== profile default ==" in printed and "== profile thesis ==" in printed
 
 

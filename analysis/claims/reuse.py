@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from analysis.claims.evidence import NotComputable
 from analysis.claims.measures import first_events, learned_profile
 from analysis.claims.registry import ALPHA, register, welch_p
 
@@ -27,7 +28,10 @@ def penalised(ev, learner: str, variant: str = "default"):
 def reuse_capture(ev):
     numbers, holds = {}, True
     for learner in ("ha-pastil", "pastil"):
-        late = penalised(ev, learner).loc[:, lambda d: d.columns >= switch_round(ev, learner) + 3]
+        later = switch_round(ev, learner) + 3
+        late = penalised(ev, learner).loc[:, lambda d: d.columns >= later]
+        if late.shape[1] == 0:
+            raise NotComputable(f"needs Reuse runs of at least {later} rounds (three after the switch)")
         numbers[f"{learner} penalised executions from switch + 3"] = int(late.to_numpy().sum())
         holds &= not late.to_numpy().any()
     return holds, numbers
