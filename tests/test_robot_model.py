@@ -73,7 +73,7 @@ def test_the_generated_urdf_is_deterministic_content_addressed_and_its_meshes_re
     path = rm.urdf_path("identified")
     assert rm.urdf_path("identified-damped") == path  # same dynamics file; the losses are applied by World
     assert rm.urdf_path("bundled").endswith(os.path.join("franka_panda", "panda.urdf"))
-    text = rm._identified_urdf_text(rm.urdf_path("bundled"), rm.robot_model("identified").inertials)
+    text = rm._generated_urdf_text(rm.urdf_path("bundled"), rm.robot_model("identified").inertials)
     with open(path, encoding="utf-8") as f:
         assert f.read() == text
     meshes = [line.split('filename="')[1].split('"')[0] for line in text.splitlines() if "filename=" in line]

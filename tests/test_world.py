@@ -81,3 +81,27 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
 def test_bad_joint_vector_is_refused(world):
     with pytest.raises(ValueError, match="7 finite"):
         world.reset_arm([0.0] * 6)
+
+
+def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatch):
+    # 1.5 s of Push's demonstration with its oracle: the hand meets the cube, so contacts are compared too
+    import pastil.run as run_module
+    from pastil.run import execute_task, resolve_config
+    from pastil.tasks import make_task
+
+    cfg = resolve_config("push", "ha-pastil")
+    task = make_task("push", cfg.task)
+    _, demo = task.demonstration(rate_hz=1.0 / cfg.control_dt_s)
+    demo = demo[:1500]
+    k = np.full((len(demo), 3), 200.0)
+    runs = {}
+    for visuals in (True, False):
+        monkeypatch.setattr(run_module, "World", lambda visuals=visuals, **kw: World(visuals=visuals, **kw))
+        runs[visuals] = execute_task(task, demo, k, {"mass_kg": 2.5}, task.oracle(0), cfg)
+    assert any(name == "contact_start" for name, _ in runs[True].events)
+    assert runs[True].events == runs[False].events
+    for name in ("pose", "force_n", "torque_nm"):
+        assert np.array_equal(getattr(runs[True], name), getattr(runs[False], name))
+    assert np.array_equal(runs[True].bodies["cube"], runs[False].bodies["cube"])
+    with World() as headless, pytest.raises(ValueError, match="without the robot's visual meshes"):
+        headless.render([0, 0, 0], 1.0, 0.0, -30.0, 8, 8)

@@ -1,18 +1,36 @@
-"""Speed and size of whole learning runs: one 10-round Push run with HA-PASTIL, one 15-round Reuse file."""
+"""Speed and size of whole learning runs: one 10-round Push run with HA-PASTIL, one 15-round Reuse file, and what
+building an execution's world costs (every execution builds its own, for bit-identical runs)."""
 
 from __future__ import annotations
 
+import statistics
 import tempfile
 import time
 from pathlib import Path
 
 from pastil.run import resolve_config, run_experiment, run_to_file
+from pastil.sim.world import World
+from pastil.tasks import make_task
+
+
+def _build_ms(task, draws, visuals: bool) -> float:
+    start = time.perf_counter()
+    with World(visuals=visuals) as world:
+        task.build(world, draws)
+    return (time.perf_counter() - start) * 1e3
 
 
 def measure(repeats: int) -> dict[str, float]:
     """``push_run_s`` (wall time, one core; the minimum over ``min(repeats, 2)`` runs, since a whole run is long
-    and noise only ever adds time), its real-time factor, and ``reuse_run_file_mb`` for a 15-round Reuse run."""
+    and noise only ever adds time), its real-time factor, ``reuse_run_file_mb`` for a 15-round Reuse run, and
+    ``world_build_ms``: a Push execution's world (the median over interleaved builds), headless as the runs build
+    it, against the same world with the robot's visual meshes."""
     cfg = resolve_config("push", "ha-pastil", rounds=10)
+    task, draws = make_task("push", cfg.task), {"mass_kg": 2.5}
+    builds = {True: [], False: []}
+    for _ in range(max(3, repeats)):
+        for visuals in builds:
+            builds[visuals].append(_build_ms(task, draws, visuals))
     times = []
     for _ in range(max(1, min(repeats, 2))):
         start = time.perf_counter()
@@ -22,7 +40,11 @@ def measure(repeats: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         path, _ = run_to_file("reuse", "ha-pastil", seed=0, out_dir=Path(tmp), rounds=15)
         size_mb = path.stat().st_size / 1e6
+    headless, with_visuals = statistics.median(builds[False]), statistics.median(builds[True])
     return {
+        "world_build_ms": headless,
+        "world_build_with_visuals_ms": with_visuals,
+        "world_build_visuals_ratio": with_visuals / headless,
         "push_run_s": min(times),
         "push_run_realtime_factor": episodes * cfg.task.duration_s / min(times),
         "reuse_run_file_mb": size_mb,

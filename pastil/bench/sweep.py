@@ -14,6 +14,7 @@ import resource
 import tempfile
 from pathlib import Path
 
+from pastil.attribution import CONFIGURATIONS, DEFAULT_SEEDS, configuration_grid
 from pastil.sweep import PRESETS, Block, Grid, resolve_runs, run_sweep
 
 GRID = Grid((Block(tasks=("push", "lift", "reuse"), learners=("ha-pastil", "pastil"), seeds=(0,)),))
@@ -31,7 +32,8 @@ def _per_execution(out: Path) -> dict[str, tuple[float, float]]:
 
 def measure(repeats: int) -> dict[str, float]:
     """``sweep_speedup`` (one worker's wall time over all cores'), ``sweep_worker_peak_rss_mb``,
-    ``sweep_driver_peak_rss_mb``, and the thesis preset's estimated ``thesis_wall_min`` and ``thesis_data_mb``.
+    ``sweep_driver_peak_rss_mb``, the thesis preset's estimated ``thesis_wall_min`` and ``thesis_data_mb``, and the
+    attribution's (``pastil attribution`` at its default seeds, every configuration) ``attribution_wall_min``.
 
     ``repeats`` is not used: each sweep is minutes long and runs once.
     """
@@ -45,6 +47,8 @@ def measure(repeats: int) -> dict[str, float]:
     speedup = one.wall_s / every.wall_s
     thesis = resolve_runs(PRESETS["thesis"])
     cpu_s = sum(per[r.task][0] * r.executions for r in thesis)
+    attribution = [r for name in CONFIGURATIONS for r in resolve_runs(configuration_grid(name, DEFAULT_SEEDS))]
+    attribution_cpu_s = sum(per[r.task][0] * r.executions for r in attribution)
     # a constant-stiffness evaluation adds a group of the size of the final one, about one execution's worth
     size_b = sum(per[r.task][1] * r.executions for r in thesis)
     return {
@@ -58,4 +62,6 @@ def measure(repeats: int) -> dict[str, float]:
         "thesis_cpu_min": cpu_s / 60,
         "thesis_wall_min": cpu_s / speedup / 60,
         "thesis_data_mb": size_b / 1e6,
+        "attribution_runs": float(len(attribution)),
+        "attribution_wall_min": attribution_cpu_s / speedup / 60,
     }

@@ -105,11 +105,16 @@ class World:
         The robot's dynamic parameters, a key of :data:`pastil.sim.robot_model.ROBOT_MODELS`. A model's joint
         damping and friction act on the simulated plant only: the model calls (mass matrix, inverse dynamics)
         ignore them, so the controller does not compensate them, as in the thesis's Gazebo simulator.
+    visuals : bool, optional
+        Load the robot's visual meshes (default: with the GUI only). They take no part in the physics, so a world
+        without them simulates bit for bit the same, and builds in a fifth of the time; :meth:`render` needs them.
     """
 
-    def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled"):
+    def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
+                 visuals: bool | None = None):
         model = _robot_model(robot_model)
         self.dt_s = float(dt_s)
+        self.visuals = gui if visuals is None else bool(visuals)
         self._c = p.connect(p.GUI if gui else p.DIRECT)
         c = self._c
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
@@ -117,10 +122,8 @@ class World:
         p.setTimeStep(self.dt_s, physicsClientId=c)
         self.floor = p.loadURDF("plane.urdf", physicsClientId=c)
         # The flag makes PyBullet use the file's inertias instead of estimating them from the collision meshes.
-        self.robot = p.loadURDF(
-            urdf_path(model.name), [0, 0, 0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
-            physicsClientId=c,
-        )
+        self.robot = p.loadURDF(urdf_path(model.name, visuals=self.visuals), [0, 0, 0], useFixedBase=True,
+                                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
         for link in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
             p.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         # Joint damping -d q̇ joins the commanded torque inside the step (measured: exactly as if added to τ); the
@@ -194,6 +197,9 @@ class World:
 
         PyBullet's TinyRenderer (CPU, works in DIRECT mode), vertical field of view 50°.
         """
+        if not self.visuals:
+            raise ValueError("this world was built without the robot's visual meshes; build it with visuals=True "
+                             "to render")
         c = self._c
         view = p.computeViewMatrixFromYawPitchRoll([float(x) for x in target_m], float(distance_m), float(yaw_deg),
                                                    float(pitch_deg), 0.0, 2, physicsClientId=c)

@@ -30,7 +30,7 @@ def render_all(width: int = 640, height: int = 480, seed: int = 0) -> dict[str, 
     images = {}
     for name, (task_name, target, distance, yaw, pitch) in VIEWS.items():
         task = make_task(task_name)
-        with World() as world:
+        with World(visuals=True) as world:
             task.build(world, task.draw(np.random.default_rng(seed)))
             images[name] = world.render(target, distance, yaw, pitch, width, height)
     return images
