@@ -101,7 +101,8 @@ class RoundRecord:
     cost : dict of str to float
         Task cost of the ξ_nc execution: ``'total'`` and its named components (e.g. ``'c_y'``, ``'c_t'``).
     events : tuple of (str, float)
-        Named events of the ξ_nc execution and their times (s), e.g. ``('contact_begin', 1.23)``.
+        Named events of the ξ_nc execution and their times (s), e.g. ``('contact_start', 1.23)``; the tasks emit
+        ``contact_start``, ``contact_end`` and ``mass_change`` (:mod:`pastil.tasks.base`).
     draws : dict of str to float
         The round's random draws, used for both executions (e.g. ``{'mass_kg': 2.4}``).
     oracle_force_n : array, shape (T, 3)

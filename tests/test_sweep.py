@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
 import signal
 import subprocess
 import sys
@@ -244,7 +245,8 @@ def test_stopping_the_local_pool_ends_a_running_task_at_once():
         deadline = time.monotonic() + 30
         while not future.running() and time.monotonic() < deadline:
             time.sleep(0.05)
-        workers = list(backend.executor._processes.values())
+        workers = multiprocessing.active_children()  # the pool's worker processes
+        assert workers
         backend.stop_now()
         for proc in workers:
             # the executor's own thread may reap the ended worker first, leaving proc.exitcode None although the

@@ -26,6 +26,7 @@ import h5py
 
 from pastil.dataset import open_run, write_run
 from pastil.errors import DataFileError, PastilError
+from pastil.provenance import remove_stale_partials
 from pastil.sweep import manifest as mf
 from pastil.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
 from pastil.sweep.grid import Grid, RunSpec, resolve_runs
@@ -180,8 +181,8 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
                               "use another --out, or --force to replace its manifest")
         if old is not None and old["grid_hash"] == manifest["grid_hash"]:
             manifest["created_utc"] = old["created_utc"]
-        for stale in [*(out / RUNS).glob(".*.partial-*"), *out.glob(".*.partial-*")]:
-            stale.unlink()  # a temporary file of a killed driver; the lock says none is being written now
+        for folder in (out / RUNS, out):
+            remove_stale_partials(folder)  # temporary files of a killed driver
         measured = {r["key"]: r for r in (old or {"runs": []})["runs"] if r["status"] == mf.DONE}
         summary = Summary(out=out, total=len(runs))
         todo, conflicts = [], []
