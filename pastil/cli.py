@@ -52,10 +52,19 @@ def _analysis(module: str):
     return importlib.import_module(f"analysis.{module}")
 
 
+def _check_gui(args: argparse.Namespace) -> None:
+    """``--gui`` without a display fails here, in one line, before any progress is drawn."""
+    if args.gui:
+        from pastil.sim.world import require_display
+
+        require_display()
+
+
 def _cmd_study(args: argparse.Namespace) -> int:
     from pastil.studies import STUDIES, run_study
 
     names = list(STUDIES) if args.name == "all" else [args.name]
+    _check_gui(args)
     for name in names:
         for path in run_study(name, args.out, seed=_one_seed(args.seed), gui=args.gui, force=args.force):
             print(path)
@@ -104,6 +113,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from pastil.run import run_to_file
 
     seed = _one_seed(args.seed)
+    _check_gui(args)
     progress = _Progress(f"{args.task} {args.learner} seed {seed}")
     try:
         path, record = run_to_file(

@@ -30,6 +30,10 @@ class OutputExistsError(PastilError):
     """The output file exists and ``force`` was not given."""
 
 
+class NoDisplayError(PastilError):
+    """The GUI was asked for on a machine without a display it can open."""
+
+
 def one_line_warnings() -> None:
     """Show warnings as ``pastil: warning: ...`` lines, like the errors, instead of Python's two-line source excerpt.
 

@@ -47,6 +47,7 @@ def _import_pybullet_quietly():
 
 p = _import_pybullet_quietly()
 
+from pastil.errors import NoDisplayError
 from pastil.sim import panda
 from pastil.sim.robot_model import robot_model as _robot_model
 from pastil.sim.robot_model import urdf_path
@@ -90,13 +91,49 @@ def _checked_dofs(q) -> list[float]:
     return q
 
 
+def display_problem() -> str | None:
+    """Why PyBullet's GUI cannot open here, or None when it can.
+
+    On Linux its window needs an X display: without one, PyBullet prints "cannot connect to X server" and hangs, so
+    the display is opened (and closed) through Xlib first, which fails at once. macOS and Windows need no X server.
+    """
+    import sys
+
+    if sys.platform in ("darwin", "win32"):
+        return None
+    name = os.environ.get("DISPLAY")
+    if not name:
+        return "no display for --gui: DISPLAY is not set (run it under xvfb-run, or without --gui)"
+    import ctypes
+    import ctypes.util
+
+    try:
+        xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+    except OSError:
+        return "no display for --gui: libX11 is not installed"
+    xlib.XOpenDisplay.argtypes, xlib.XOpenDisplay.restype = [ctypes.c_char_p], ctypes.c_void_p
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    display = xlib.XOpenDisplay(name.encode())
+    if not display:
+        return f"no display for --gui: cannot open DISPLAY={name} (run it under xvfb-run, or without --gui)"
+    xlib.XCloseDisplay(display)
+    return None
+
+
+def require_display() -> None:
+    """Raise :class:`pastil.errors.NoDisplayError` (one line, at once) when the GUI cannot open here."""
+    if problem := display_problem():
+        raise NoDisplayError(problem)
+
+
 class World:
     """A PyBullet world with the Panda, a floor and the boxes a task adds.
 
     Parameters
     ----------
     gui : bool
-        Open the PyBullet GUI instead of the headless DIRECT client.
+        Open the PyBullet GUI instead of the headless DIRECT client; :class:`pastil.errors.NoDisplayError` at once
+        when there is no display to open it on (:func:`display_problem`).
     gravity : float
         Gravity along world z, m/s² (PyBullet's default is zero).
     dt_s : float
@@ -113,6 +150,8 @@ class World:
     def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
                  visuals: bool | None = None):
         model = _robot_model(robot_model)
+        if gui:
+            require_display()
         self.dt_s = float(dt_s)
         self.visuals = gui if visuals is None else bool(visuals)
         self._c = p.connect(p.GUI if gui else p.DIRECT)
