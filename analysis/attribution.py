@@ -85,8 +85,9 @@ def configuration_runs(out: str | Path, name: str) -> ConfigurationRuns | None:
     base_manifest = mf.load(out / base) if base is not None else None
     borrowed = []
     if base_manifest is not None:
-        cells = {(r["task"], r["learner"]) for r in own["runs"]}
-        borrowed = [(out / base, r) for r in base_manifest["runs"] if (r["task"], r["learner"]) not in cells]
+        cells = {(r["task"], r["learner"], r["variant"]) for r in own["runs"]}
+        borrowed = [(out / base, r) for r in base_manifest["runs"]
+                    if (r["task"], r["learner"], r["variant"]) not in cells]
     entries += borrowed
     status = [r["status"] for _, r in entries]
     return ConfigurationRuns(
@@ -215,7 +216,7 @@ def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Pa
     ax.grid(False)
     ax.grid(which="minor", color="white", linewidth=1.0)
     ax.tick_params(which="minor", length=0)
-    ax.legend(handles=[Patch(color=c, label=l) for l, c in zip(code, colours)]
+    ax.legend(handles=[Patch(color=c, label=label) for label, c in zip(code, colours)]
               + [Patch(facecolor="none", edgecolor="black", linewidth=2.0, label="flipped from\nits profile")],
               loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
     ax.set_title("The thesis's claims, one factor at a time", fontsize=9)

@@ -29,12 +29,16 @@ from pastil.sweep import Block, Grid, parse_seeds, run_sweep
 from pastil.sweep.driver import Progress, Summary
 from pastil.sweep.grid import parse_names
 from pastil.tasks import TASKS
+from pastil.variants import VARIANTS
 
 __all__ = ["Configuration", "CONFIGURATIONS", "DEFAULT_SEEDS", "assignments", "parse_configurations",
            "with_bases", "configuration_grid", "run_attribution"]
 
 #: Seeds of every configuration (the issue asks for at least 10).
 DEFAULT_SEEDS = "0-9"
+#: The ablations of 5.3.3 (HA-PASTIL on Reuse under each variant), which the scorecard's ablation claims read.
+ABLATION_TASK, ABLATION_LEARNER = "reuse", "ha-pastil"
+ABLATION_VARIANTS = tuple(v for v in VARIANTS if v != "default")
 
 
 @dataclass(frozen=True)
@@ -145,7 +149,7 @@ def with_bases(names: Iterable[str]) -> tuple[str, ...]:
 
 def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *, rounds: int | None = None,
                        tasks: str | Iterable[str] = tuple(TASKS), learners: str | Iterable[str] = tuple(LEARNERS),
-                       extra: Iterable[str] = ()) -> Grid:
+                       extra: Iterable[str] = (), ablations: bool = True) -> Grid:
     """The sweep grid of one configuration.
 
     Parameters
@@ -159,6 +163,9 @@ def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *,
     extra : iterable of str
         ``key=value`` assignments added to every run after the configuration's own (e.g. ``task.duration_s=2.5``
         for a smoke run), as ``--set`` wins over the profile.
+    ablations : bool
+        Also run HA-PASTIL on Reuse under each ablation variant of 5.3.3 (:data:`ABLATION_VARIANTS`), when the
+        cells include it.
 
     Returns
     -------
@@ -170,9 +177,15 @@ def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *,
     config = CONFIGURATIONS[parse_configurations([name])[0]]
     tasks, learners = parse_names(tasks, TASKS, "task"), parse_names(learners, LEARNERS, "learner")
     seeds, extra = parse_seeds(seeds), tuple(extra)
+    ablated = ablations and ABLATION_TASK in tasks and ABLATION_LEARNER in learners
+
+    def ablation(own: tuple[str, ...]) -> list[Block]:
+        return [Block(tasks=(ABLATION_TASK,), learners=(ABLATION_LEARNER,), variants=ABLATION_VARIANTS, seeds=seeds,
+                      rounds=rounds, assignments=own + extra, profile=config.profile)] if ablated else []
+
     if config.factor is None:
         return Grid((Block(tasks=tasks, learners=learners, seeds=seeds, rounds=rounds, assignments=extra,
-                           profile=config.profile),))
+                           profile=config.profile), *ablation(())))
     blocks = []
     for task in tasks:
         groups: dict[tuple[str, ...], list[str]] = {}
@@ -181,7 +194,8 @@ def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *,
         blocks += [Block(tasks=(task,), learners=tuple(group), seeds=seeds, rounds=rounds,
                          assignments=own + extra, profile=config.profile)
                    for own, group in groups.items() if own]
-    return Grid(tuple(blocks))
+    own = assignments(config.overrides(ABLATION_TASK, ABLATION_LEARNER))
+    return Grid(tuple(blocks) + (tuple(ablation(own)) if own else ()))
 
 
 def _clock(seconds: float) -> str:
@@ -192,7 +206,7 @@ def _clock(seconds: float) -> str:
 def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT_SEEDS, rounds: int | None = None,
                     configurations: str | Iterable[str] | None = None, workers: int | None = None, *,
                     tasks: str | Iterable[str] = tuple(TASKS), learners: str | Iterable[str] = tuple(LEARNERS),
-                    extra: Iterable[str] = (), force: bool = False,
+                    extra: Iterable[str] = (), ablations: bool = True, force: bool = False,
                     progress=Progress) -> dict[str, Summary]:
     """Run the sweep of every configuration not yet complete, in sequence, into ``OUT/<configuration>/``.
 
@@ -202,7 +216,7 @@ def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT
     ----------
     out : path
         The attribution folder.
-    seeds, rounds, tasks, learners, extra
+    seeds, rounds, tasks, learners, extra, ablations
         See :func:`configuration_grid`; the same for every configuration, so borrowed cells match.
     configurations : str or iterable of str, optional
         Names (see :func:`parse_configurations`; default all); their bases are added (:func:`with_bases`).
@@ -229,8 +243,8 @@ def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT
     """
     out = Path(out)
     names = with_bases(parse_configurations(configurations))
-    grids = {name: configuration_grid(name, seeds, rounds=rounds, tasks=tasks, learners=learners, extra=extra)
-             for name in names}
+    grids = {name: configuration_grid(name, seeds, rounds=rounds, tasks=tasks, learners=learners, extra=extra,
+                                      ablations=ablations) for name in names}
     summaries: dict[str, Summary] = {}
     start = time.perf_counter()
     for name, grid in grids.items():

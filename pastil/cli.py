@@ -280,7 +280,7 @@ def _cmd_attribution(args: argparse.Namespace) -> int:
         # its line per configuration (runs done, wall time) is the attribution's report, on stdout
         run_attribution(args.out, _seeds(args.seeds), rounds=args.rounds, configurations=names,
                         workers=args.workers, tasks=args.tasks, learners=args.learners, extra=args.set,
-                        force=args.force)
+                        ablations=not args.no_ablations, force=args.force)
     for path in write_attribution(args.out, names if args.configurations else None):
         print(path)
     return 0
@@ -442,6 +442,9 @@ def build_parser() -> argparse.ArgumentParser:
     attribution.add_argument("--learners", default="all", help=f"comma-separated, or all ({', '.join(LEARNERS)})")
     attribution.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                              help="override one setting of every run (smoke runs), e.g. task.duration_s=2.5")
+    attribution.add_argument("--no-ablations", action="store_true",
+                             help="leave out HA-PASTIL's Reuse runs under the 5.3.3 ablation variants (their claims "
+                                  "are then not computable)")
     attribution.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     attribution.add_argument("--force", action="store_true",
                              help="replace a configuration folder's manifest of another grid (other seeds, rounds)")

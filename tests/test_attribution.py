@@ -23,6 +23,7 @@ from pastil.profiles import FACTORS
 from pastil.run import resolve_config
 from pastil.sweep.driver import Summary
 from pastil.tasks import TASKS
+from pastil.variants import VARIANTS
 
 
 def _flat(cfg) -> dict:
@@ -39,7 +40,7 @@ def _resolved(name: str) -> dict[tuple[str, str], object]:
     """Every (task, learner) cell of a configuration as its sweep would resolve it; the cells its grid leaves out
     are its base's, as the analysis reads them."""
     config = CONFIGURATIONS[name]
-    cells = {(t, l): resolve_config(t, l, profile=config.profile) for t in TASKS for l in LEARNERS}
+    cells = {(t, lr): resolve_config(t, lr, profile=config.profile) for t in TASKS for lr in LEARNERS}
     for block in configuration_grid(name, 0).blocks:
         for task in block.tasks:
             for learner in block.learners:
@@ -64,7 +65,7 @@ def test_the_configurations_are_both_profiles_and_each_factor_switched_from_each
 
 def test_inertia_is_switched_alone_in_both_directions():
     for name, profile, value in (("default+inertia", "default", "unit"), ("thesis-inertia", "thesis", "robot")):
-        base = {(t, l): _flat(resolve_config(t, l, profile=profile)) for t in TASKS for l in LEARNERS}
+        base = {(t, lr): _flat(resolve_config(t, lr, profile=profile)) for t in TASKS for lr in LEARNERS}
         for cell, cfg in _resolved(name).items():
             flat = _flat(cfg)
             assert flat["controller.inertia"] == value
@@ -83,13 +84,25 @@ def test_every_configuration_is_its_profile_with_its_factors_typed_overrides():
 
 
 def test_cells_a_factor_leaves_unchanged_are_not_run_again():
-    cells = {(t, l) for b in configuration_grid("default+lift-z-rise", "0-9").blocks
-             for t in b.tasks for l in b.learners}
-    assert cells == {("lift", l) for l in LEARNERS}
+    cells = {(t, lr) for b in configuration_grid("default+lift-z-rise", "0-9").blocks
+             for t in b.tasks for lr in b.learners}
+    assert cells == {("lift", lr) for lr in LEARNERS}
     assert configuration_grid("default+lift-z-rise", 0, tasks="push").blocks == ()
-    (block,) = configuration_grid("thesis", "0-9", rounds=2, extra=["task.duration_s=2.5"]).blocks
-    assert (block.profile, block.rounds, block.seeds, block.assignments) == ("thesis", 2, tuple(range(10)),
-                                                                           ("task.duration_s=2.5",))
+    block, ablations = configuration_grid("thesis", "0-9", rounds=2, extra=["task.duration_s=2.5"]).blocks
+    for b in (block, ablations):
+        assert (b.profile, b.rounds, b.seeds, b.assignments) == ("thesis", 2, tuple(range(10)),
+                                                                 ("task.duration_s=2.5",))
+    assert (ablations.tasks, ablations.learners) == (("reuse",), ("ha-pastil",))
+    assert set(ablations.variants) == set(VARIANTS) - {"default"}
+
+
+def test_the_ablations_run_where_a_factor_touches_reuse_ha_pastil_and_are_borrowed_elsewhere():
+    def ablation_blocks(name, **kw):
+        return [b for b in configuration_grid(name, 0, **kw).blocks if b.variants != ("default",)]
+
+    assert len(ablation_blocks("default+inertia")) == 1  # the law changes every cell, the ablations' too
+    assert ablation_blocks("default+lift-z-rise") == []  # Lift only: its ablations are the profile's
+    assert ablation_blocks("default", ablations=False) == [] and ablation_blocks("default", tasks="push,lift") == []
 
 
 def test_assignment_text_and_names():
@@ -186,9 +199,9 @@ def test_tiny_attribution_writes_its_table_and_resumes_without_running(tiny):
     assert (table["default+lift-z-rise"] == table["default"]).all()
     assert "default+lift-z-rise" not in " ".join(table["flipped by"])
     costs = pd.read_csv(out / "final_costs.csv")
-    assert set(zip(costs.configuration, costs.learner)) == {(c, l) for c in ("default", "default+inertia",
-                                                                             "default+lift-z-rise")
-                                                           for l in ("ha-pastil", "pastil")}
+    assert set(zip(costs.configuration, costs.learner)) == {(c, lr) for c in ("default", "default+inertia",
+                                                                              "default+lift-z-rise")
+                                                           for lr in ("ha-pastil", "pastil")}
     assert "| default+lift-z-rise | the default profile with lift-z-rise" in outputs["attribution.md"].decode()
 
     printed = io.StringIO()
