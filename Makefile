@@ -22,6 +22,7 @@ reproduce: $(VENV)/.installed
 	$(BIN)/pastil reproduce
 
 test: $(VENV)/.installed-test
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
 
 docs: $(VENV)/.installed-test

@@ -50,7 +50,8 @@ def _weights(d: dict, dofs: list[int], title: str):
 def fig_A_1(path: Path, out_dir: Path) -> list[Path]:
     """Fig. A.1: a simple trajectory before and after one weight increment."""
     style.setup()
-    return style.save(_trajectories(_read(path, "simple"), [0], "Simple trajectory: one weight update"), out_dir, "fig_A_1")
+    return style.save(_trajectories(_read(path, "simple"), [0], "Simple trajectory: one weight update"), out_dir,
+                      "fig_A_1")
 
 
 def fig_A_2(path: Path, out_dir: Path) -> list[Path]:

@@ -206,7 +206,7 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
         table = runs.drop_duplicates(["file", "label"]).set_index(["file", "label"])[["learner", "variant", "round"]]
         table = table.assign(value=total).reset_index()
         series = "variant" if len(spec.variants) > 1 else "learner"
-        order = spec.variants if series == "variant" else [l for l in LEARNER_ORDER if l in set(table.learner)]
+        order = spec.variants if series == "variant" else [lr for lr in LEARNER_ORDER if lr in set(table.learner)]
         what = " without the stiffness cost" if spec.without_stiffness else ""
         task_part = f"{spec.task} {'initial' if spec.prefix else 'final'} task" if spec.task == "reuse" else spec.task
         fig, ax = _axes(f"{task_part}{what}")

@@ -72,7 +72,7 @@ def fig_push_turn(paths, out_dir: Path) -> list[Path]:
         print("skip push_turn: needs default push runs of ha-pastil or pastil")
         return []
     style.setup()
-    learners = [l for l in LEARNERS if l in set(table.learner)]
+    learners = [lr for lr in LEARNERS if lr in set(table.learner)]
     fig, axes = plt.subplots(3, len(learners), figsize=(5.0 * len(learners), 8.0), sharex=True, squeeze=False)
     parts = [c for c in table.columns if c.startswith("dP_y ")]
     for j, learner in enumerate(learners):

@@ -21,6 +21,7 @@ from pastil.sim.impedance import ImpedanceGains, clamp_torque, impedance_torque,
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
 from pastil.sim.world import World
 
+
 @dataclass(frozen=True)
 class ControllerConfig(ImpedanceGains):
     """Everything the controller of an episode depends on: the law's gains (:class:`ImpedanceGains`), how often

@@ -90,8 +90,8 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
-    from pastil.sweep import run_sweep
     from pastil.sweep import manifest as sweep_manifest
+    from pastil.sweep import run_sweep
 
     summary = run_sweep(grid, folder, workers=workers, force=force)
     print("\n".join(summary.lines()), flush=True)
@@ -107,8 +107,8 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     first = table[table["round"] == 0].pivot_table(index="task", columns="learner", values="cost")
     print("\ncost of round 0 (the demonstration) -> after the last update, mean over seeds:")
     for task in final.index:
-        cells = [f"{l} {first.loc[task, l]:.3f} -> {final.loc[task, l]:.3f}" for l in final.columns
-                 if final.loc[task, l] == final.loc[task, l]]
+        cells = [f"{lr} {first.loc[task, lr]:.3f} -> {final.loc[task, lr]:.3f}" for lr in final.columns
+                 if final.loc[task, lr] == final.loc[task, lr]]
         print(f"  {task:<6} " + "; ".join(cells))
     for path in tables:
         if path.suffix == ".md":

@@ -21,7 +21,7 @@ from pastil import config as cfgmod
 from pastil.dataset import write_run
 from pastil.episode import ControllerConfig, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
-from pastil.learning import SEGMENT_NAMES, make_learner, learner_config
+from pastil.learning import SEGMENT_NAMES, learner_config, make_learner
 from pastil.policy import Policy, PolicyConfig
 from pastil.profiles import check_profile, profile_overrides
 from pastil.provenance import ensure_writable
@@ -200,7 +200,8 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
             index=i, xi_ref=xi_ref, xi_nc=nc.pose, xi_corr=corr.pose, stiffness=nc.stiffness,
             dK=update.dK, dP=update.dP, segment=update.segment, prev_segment=update.prev_segment,
             dw_k=update.dw_k, dw_p=update.dw_p, w_k=policy.w_k, w_p=policy.w_p,
-            cost=task.cost(t_log, nc.pose, nc.stiffness, nc.bodies, stiffness_max_n_per_m=k_max), events=nc.events, draws=draws,
+            cost=task.cost(t_log, nc.pose, nc.stiffness, nc.bodies, stiffness_max_n_per_m=k_max), events=nc.events,
+            draws=draws,
             oracle_force_n=corr.force_n, extras=_body_extras(nc, "_nc") | _body_extras(corr, "_corr"),
         ))
 
@@ -220,7 +221,8 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         task=task_name, learner=learner_name, variant=variant, seed=int(seed),
         config=cfgmod.to_dict(cfg) | {"task_name": task_name, "learner_name": learner_name},
         t_s=t_log, features=policy.features(t_log), rounds=tuple(rounds), final=final,
-        learner_state=learner.state(), segment_names=tuple(SEGMENT_NAMES[i] for i in range(len(SEGMENT_NAMES))), w_k0=w_k0, w_p0=w_p0,
+        learner_state=learner.state(), segment_names=tuple(SEGMENT_NAMES[i] for i in range(len(SEGMENT_NAMES))),
+        w_k0=w_k0, w_p0=w_p0,
         evaluations=evaluations,
     )
 

@@ -10,8 +10,8 @@ scores infinity (the worst). A candidate's score for a learner is the mean over 
 
 - **PASTIL and HA-PASTIL share one setting.** They get one grid, α ∈ {250, 500, 1000, 2000, 4000} N/m per m ×
   β ∈ {0.5, 1, 2} for our DMPs (the same grid mapped to pydmps's raw increments for the thesis profile:
-  :data:`PYDMPS_CANDIDATES`), with the same None threshold, and the shared candidate is the one with the lowest mean of the
-  two learners' scores. The thesis compares their rule sets (Table 3.1 against 3.2); with rates tuned per learner
+  :data:`PYDMPS_CANDIDATES`), with the same None threshold, and the shared candidate is the one with the lowest mean
+  of the two learners' scores. The thesis compares their rule sets (Table 3.1 against 3.2); with rates tuned per learner
   the comparison would also compare rates (the earlier procedure chose α = 1000 for PASTIL and 4000 for
   HA-PASTIL), so a difference could not be attributed to the rules. Each learner's *separate* best on the same
   grid is reported too (``selection = "separate"``), for the attribution's "separate rates" factor and so that a

@@ -80,7 +80,8 @@ def test_a_joint_speed_beyond_the_limits_is_reported_as_unstable():
     w, x0 = task_world()
     with w, pytest.raises(UnstableSimulationError, match="speed") as info:
         execute(w, hold(x0, 500), np.full((500, 3), 500.0), q_nominal=Q_NOM,
-                controller=ControllerConfig(max_joint_speed_ratio=1.0), force_fn=lambda t, p, v: np.array([500.0, 0.0, 0.0]) * (t < 0.05))
+                controller=ControllerConfig(max_joint_speed_ratio=1.0),
+                force_fn=lambda t, p, v: np.array([500.0, 0.0, 0.0]) * (t < 0.05))
     assert 0.0 < info.value.time_s < 0.1
 
 
@@ -101,7 +102,8 @@ def test_refreshing_the_dynamics_every_ten_steps_changes_tracking_by_micrometres
     for every in (1, 10):
         w, x0 = task_world()
         s = np.linspace(0.0, 1.0, 2000)[:, None]
-        ref = hold(x0, 2000) + np.hstack([0.1 * np.sin(np.pi * s) ** 2, 0.1 * np.sin(2 * np.pi * s), np.zeros((2000, 4))])
+        ref = hold(x0, 2000) + np.hstack([0.1 * np.sin(np.pi * s) ** 2, 0.1 * np.sin(2 * np.pi * s),
+                                          np.zeros((2000, 4))])
         with w:
             poses.append(execute(w, ref, np.full((2000, 3), 500.0), q_nominal=Q_NOM,
                                  controller=ControllerConfig(dynamics_every=every)).pose)

@@ -7,8 +7,8 @@ import pytest
 from pastil.cli import main
 from pastil.episode import execute
 from pastil.sim import panda
-from pastil.studies import impulse, interaction_forces, repeatability
 from pastil.sim.world import World
+from pastil.studies import impulse, interaction_forces, repeatability
 
 
 def arrays(path):

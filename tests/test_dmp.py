@@ -8,7 +8,7 @@ import pytest
 from scipy.linalg import expm
 
 from pastil.policy import Policy, PolicyConfig, circle_arc
-from pastil.policy.dmp import fit_weights, phase_gate, forcing_scale
+from pastil.policy.dmp import fit_weights, forcing_scale, phase_gate
 
 
 def _policy(t, xi, **kw):

@@ -123,7 +123,8 @@ def test_unit_inertia_caps_the_commanded_spring_wrench_at_the_same_newtons():
     gains = ImpedanceGains(inertia="unit", max_spring_force_n=50.0)
     tau = impedance_torque(J, m, z7, far, z6, z6, k, z7, z7, gains)
     np.testing.assert_allclose(tau[:6], [30.0, -40.0, 0, 0, 0, 0], atol=1e-9)
-    uncapped = impedance_torque(J, m, z7, far, z6, z6, k, z7, z7, ImpedanceGains(inertia="unit", max_spring_force_n=None))
+    uncapped = impedance_torque(J, m, z7, far, z6, z6, k, z7, z7,
+                                ImpedanceGains(inertia="unit", max_spring_force_n=None))
     np.testing.assert_allclose(uncapped[:6], [60.0, -80.0, 0, 0, 0, 0], atol=1e-9)
 
 

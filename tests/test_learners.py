@@ -49,7 +49,8 @@ def test_conformance_shapes_determinism_no_mutation(name, setup):
 
 
 def test_registry_refuses_unknown_names_and_fields():
-    with pytest.raises(ValueError, match="unknown learner 'coach'; expected one of: pastil, ha-pastil, position-only, mean-var"):
+    with pytest.raises(ValueError,
+                       match="unknown learner 'coach'; expected one of: pastil, ha-pastil, position-only, mean-var"):
         make_learner("coach")
     with pytest.raises(ValueError, match="unknown field"):
         make_learner("pastil", {"gamma": 1.0})

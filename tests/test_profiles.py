@@ -28,7 +28,7 @@ def test_the_thesis_profile_takes_the_thesis_side_of_every_departure_and_default
 
 
 def test_each_factor_switches_one_setting_from_either_profile():
-    for name, factor in FACTORS.items():
+    for name, _factor in FACTORS.items():
         for profile in ("default", "thesis"):
             overrides = factor_overrides(profile, name, "lift", "ha-pastil")
             base = resolve_config("lift", "ha-pastil", profile=profile)

@@ -5,8 +5,14 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pastil.sim.rotations import (orientation_error, orientation_error_one, pose_from_position_quat, quat_from_pose,
-                                  quat_from_rotvec, rotvec_from_quat)
+from pastil.sim.rotations import (
+    orientation_error,
+    orientation_error_one,
+    pose_from_position_quat,
+    quat_from_pose,
+    quat_from_rotvec,
+    rotvec_from_quat,
+)
 
 # rotation vectors of angle below pi (above it the short way round is another vector of the same rotation)
 angles = st.floats(0.0, np.pi - 1e-3)

@@ -45,7 +45,9 @@ def test_table_3_2_has_the_thesis_sixteen_rows():
     assert len(HA_PASTIL_TABLE) == 16 and HA_PASTIL_TABLE[-1].previous == ANY
 
 
-@pytest.mark.parametrize("row", HA_PASTIL_TABLE, ids=lambda r: f"{'Any' if len(r.previous) > 1 else SEGMENT_NAMES[r.previous[0]]}-{SEGMENT_NAMES[r.current]}")
+@pytest.mark.parametrize("row", HA_PASTIL_TABLE,
+                         ids=lambda r: f"{'Any' if len(r.previous) > 1 else SEGMENT_NAMES[r.previous[0]]}-"
+                                       f"{SEGMENT_NAMES[r.current]}")
 def test_table_3_2_row_by_row(row):
     for prev in row.previous:
         cur, dK, dP = _apply(HA_PASTIL_TABLE, prev, REF, NC, CORR[row.current])

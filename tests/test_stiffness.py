@@ -53,7 +53,10 @@ def test_constant_intended_update_raises_the_profile_by_exactly_that_much():
 
 def test_weight_increments_do_not_depend_on_the_log_rate():
     _, p = _policy()
-    profile = lambda t: np.tile((300.0 * np.exp(-0.5 * ((t - 2.5) / 0.4) ** 2))[:, None], (1, 6))
+
+    def profile(t):
+        return np.tile((300.0 * np.exp(-0.5 * ((t - 2.5) / 0.4) ** 2))[:, None], (1, 6))
+
     slow, fast = np.arange(520) / 100.0, np.arange(5200) / 1000.0
     dw_slow, _ = p.increments(slow, profile(slow), np.zeros((520, 6)))
     dw_fast, _ = p.increments(fast, profile(fast), np.zeros((5200, 6)))

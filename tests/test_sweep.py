@@ -108,7 +108,10 @@ def test_seed_ranges_expand_in_order_and_bad_ones_are_refused():
 
 def test_thesis_preset_is_the_chapter_5_grid_with_the_ablations():
     runs = resolve_runs(PRESETS["thesis"])
-    count = lambda **kw: sum(all(getattr(r, k) == v for k, v in kw.items()) for r in runs)
+
+    def count(**kw):
+        return sum(all(getattr(r, k) == v for k, v in kw.items()) for r in runs)
+
     assert len(runs) == 2 * 4 * 20 + 4 * 10 + 3 * 10
     assert count(task="push") == count(task="lift") == 80 and count(task="reuse", variant="default") == 40
     for variant in ("high-initial-stiffness", "no-stiffness-learning", "constant-stiffness-eval"):

@@ -74,7 +74,7 @@ def test_events_are_time_ordered_and_inside_the_episode(task_episodes):
 
 
 def test_reuse_and_push_start_beside_their_cubes_without_touching():
-    for name, cube in (("push", "cube"), ("reuse", "cube_right")):
+    for name, _cube in (("push", "cube"), ("reuse", "cube_right")):
         task, (nc, _) = _episodes(name, seed=0)
         start = task.config.start_ee_m
         np.testing.assert_allclose(nc.pose[0, :3], start, atol=2e-3)

@@ -13,8 +13,20 @@ Examples
 
 from analysis.claims import ablations, appendix, lift, push, reuse  # noqa: F401  (they register their claims)
 from analysis.claims.evidence import Evidence, NotComputable
-from analysis.claims.registry import (ALPHA, CLAIMS, GROUPS, NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, Claim, Verdict,
-                                      evaluate, report, table, write_scorecard)
+from analysis.claims.registry import (
+    ALPHA,
+    CLAIMS,
+    GROUPS,
+    NOT_COMPUTABLE,
+    NOT_SUPPORTED,
+    SUPPORTED,
+    Claim,
+    Verdict,
+    evaluate,
+    report,
+    table,
+    write_scorecard,
+)
 
 __all__ = ["ALPHA", "CLAIMS", "GROUPS", "NOT_COMPUTABLE", "NOT_SUPPORTED", "SUPPORTED", "Claim", "Verdict", "Evidence",
            "NotComputable", "evaluate", "report", "table", "write_scorecard"]

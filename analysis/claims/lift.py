@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis.claims.evidence import NotComputable
-from analysis.claims.measures import first_events, learned_profile, lowest, mean_curve, significance, \
-    without_stiffness
+from analysis.claims.measures import first_events, learned_profile, lowest, mean_curve, significance, without_stiffness
 from analysis.claims.registry import register
 
 claim = register("Lift (5.2)")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.claims.measures import falls_and_settles, first_events, learned_profile, lowest, mean_curve, \
-    significance
+from analysis.claims.measures import falls_and_settles, first_events, learned_profile, lowest, mean_curve, significance
 from analysis.claims.registry import register
 
 claim = register("Push (5.1)")

@@ -29,7 +29,8 @@ def reuse_capture(ev):
     numbers, holds = {}, True
     for learner in ("ha-pastil", "pastil"):
         later = switch_round(ev, learner) + 3
-        late = penalised(ev, learner).loc[:, lambda d: d.columns >= later]
+        pen = penalised(ev, learner)
+        late = pen.loc[:, pen.columns >= later]
         if late.shape[1] == 0:
             raise NotComputable(f"needs Reuse runs of at least {later} rounds (three after the switch)")
         numbers[f"{learner} penalised executions from switch + 3"] = int(late.to_numpy().sum())

@@ -32,7 +32,8 @@ def learner_config(name: str, overrides: Mapping[str, Any] | None = None) -> Any
     fields = {f.name for f in dataclasses.fields(config_cls)}
     unknown = sorted(set(overrides) - fields)
     if unknown:
-        raise ValueError(f"unknown field(s) {unknown} for learner {name!r}; expected some of: {', '.join(sorted(fields))}")
+        raise ValueError(f"unknown field(s) {unknown} for learner {name!r}; "
+                         f"expected some of: {', '.join(sorted(fields))}")
     return dataclasses.replace(config_cls(), **overrides)
 
 
@@ -42,5 +43,6 @@ def make_learner(name: str, config: Any = None) -> Learner:
     if config is None or isinstance(config, Mapping):
         config = learner_config(name, config)
     elif not isinstance(config, config_cls):
-        raise ValueError(f"expected a {config_cls.__name__} or a dict for learner {name!r}, got {type(config).__name__}")
+        raise ValueError(f"expected a {config_cls.__name__} or a dict for learner {name!r}, "
+                         f"got {type(config).__name__}")
     return cls(config)

@@ -35,7 +35,8 @@ def circle_arc(
     xi : array, shape (T, 6)
         x, y, z in metres, then the rotation vector relative to the nominal orientation (zero: kept constant).
     """
-    if not (radius_m > 0 and duration_s > 0 and rate_hz > 0 and np.isfinite([height_m, start_angle_rad, sweep_rad]).all()):
+    if not (radius_m > 0 and duration_s > 0 and rate_hz > 0
+            and np.isfinite([height_m, start_angle_rad, sweep_rad]).all()):
         raise ValueError(
             f"expected radius_m > 0, duration_s > 0, rate_hz > 0 and finite angles, got radius_m={radius_m!r}, "
             f"duration_s={duration_s!r}, rate_hz={rate_hz!r}"

@@ -18,9 +18,9 @@ which is eq. 2.4 with the forcing term written as a shift of the attractor, :mat
   :func:`pydmps_weights`, :func:`pydmps_rollout`; the time mapping is in :class:`pastil.policy.Policy`). An
   increment moves each DOF in proportion to its :math:`g - y_0` (:math:`c` above, for the equivalent attractor).
 
-In shift mode the rollout solves this linear system exactly for an input :math:`u` that is linear between samples (first-order
-hold): the free response from the initial state in closed form plus the forced response by ``scipy.signal.lfilter``,
-vectorised over DOFs, so any rate gives samples of the same continuous trajectory.
+In shift mode the rollout solves this linear system exactly for an input :math:`u` that is linear between samples
+(first-order hold): the free response from the initial state in closed form plus the forced response by
+``scipy.signal.lfilter``, vectorised over DOFs, so any rate gives samples of the same continuous trajectory.
 """
 
 from __future__ import annotations
@@ -197,7 +197,8 @@ def pydmps_forcing_target(xi: np.ndarray, step: float, goal: np.ndarray, alpha_z
     return acc - alpha_z * (beta_z * (goal - xi) - vel)
 
 
-def pydmps_weights(x: np.ndarray, psi: np.ndarray, f_target: np.ndarray, y0: np.ndarray, goal: np.ndarray) -> np.ndarray:
+def pydmps_weights(x: np.ndarray, psi: np.ndarray, f_target: np.ndarray, y0: np.ndarray,
+                   goal: np.ndarray) -> np.ndarray:
     r"""pydmps's ``gen_weights``: locally weighted regression per basis function, shape (n, D).
 
     .. math:: w_{b,d} = \frac{\sum_t x_t\,\psi_b(x_t)\,f_{t,d}}{\sum_t x_t^2\,\psi_b(x_t)} \Big/ (g_d - y_{0,d})

@@ -203,7 +203,8 @@ class Policy:
     def stiffness(self, t_s: np.ndarray) -> np.ndarray:
         """Translational stiffness in N/m, shape (T, 3), clamped to the configured bounds."""
         c = self.config
-        return stiffness.stiffness_profile(self.features(t_s), self.w_k, c.stiffness_min_n_per_m, c.stiffness_max_n_per_m)
+        return stiffness.stiffness_profile(self.features(t_s), self.w_k, c.stiffness_min_n_per_m,
+                                           c.stiffness_max_n_per_m)
 
     def increments(self, t_s: np.ndarray, dK: np.ndarray, dP: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r"""Weight increments of Algorithm 1 from intended updates.

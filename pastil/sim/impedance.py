@@ -44,13 +44,13 @@ class ImpedanceGains:
     nullspace_stiffness_nm_per_rad, nullspace_damping_nms_per_rad : float
         Joint-space posture spring and damper, acting only in the nullspace of the task.
     max_spring_force_n : float or None
-        None: no cap (the thesis's law). Otherwise the largest norm of the translational spring force K Δx. Below
-        it K is the physical stiffness (a static force F deflects the end effector by F/K); beyond it the robot
-        yields like a human-safe, torque-feasible spring instead of commanding K Δx: a stiffness raised while far from the reference, or a teacher pulling hard
-        against a stiff reference, would otherwise command hundreds of newtons, saturate the joints and whip the
-        arm past its speed limits. 100 N is where the Panda still holds F/K at the tasks' poses (Appendix C study)
-        and below Appendix C's safe human level (148.5 N). Under the unit inertia the capped force is the commanded
-        translational spring wrench (Λ K Δx)[:3], so the cap means the same newtons under both laws.
+        None: no cap (the thesis's law). Otherwise the largest norm of the translational spring force K Δx. Below it K
+        is the physical stiffness (a static force F deflects the end effector by F/K); beyond it the robot yields like a
+        human-safe, torque-feasible spring instead of commanding K Δx: a stiffness raised while far from the reference,
+        or a teacher pulling hard against a stiff reference, would otherwise command hundreds of newtons, saturate the
+        joints and whip the arm past its speed limits. 100 N is where the Panda still holds F/K at the tasks' poses
+        (Appendix C study) and below Appendix C's safe human level (148.5 N). Under the unit inertia the capped force is
+        the commanded translational spring wrench (Λ K Δx)[:3], so the cap means the same newtons under both laws.
     """
 
     inertia: str = "robot"

@@ -118,9 +118,9 @@ def summary(folder: str | os.PathLike) -> str:
     for r in runs:
         variant = "" if r["variant"] == "default" else f" [{r['variant']}]"
         table[(r["task"], r["learner"] + variant)][r["status"]] += 1
-    width = max(len(f"{t} / {l}") for t, l in table)
+    width = max(len(f"{t} / {lr}") for t, lr in table)
     lines.append("  per task / learner [variant] (done/failed/pending):")
-    lines += [f"    {f'{t} / {l}':<{width}}  {c[DONE]}/{c[FAILED]}/{c[PENDING]}" for (t, l), c in table.items()]
+    lines += [f"    {f'{t} / {lr}':<{width}}  {c[DONE]}/{c[FAILED]}/{c[PENDING]}" for (t, lr), c in table.items()]
     done = [r for r in runs if r["status"] == DONE and r.get("size_bytes")]
     if done:
         lines.append(f"  data         {sum(r['size_bytes'] for r in done) / 1e6:.1f} MB in {len(done)} files under "

@@ -14,16 +14,24 @@ import numpy as np
 
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
-from pastil.tasks.base import (Q_GRIPPER_DOWN, MassChange, Scene, check_mass_range, place_end_effector,
-                               named_weights, stiffness_cost, weighted_total)
+from pastil.tasks.base import (
+    Q_GRIPPER_DOWN,
+    MassChange,
+    Scene,
+    check_mass_range,
+    named_weights,
+    place_end_effector,
+    stiffness_cost,
+    weighted_total,
+)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 
 @dataclass(frozen=True)
 class LiftConfig:
     """Parameters of the Lift task (m, kg, s). The arc is centred on the X axis, radius and sweep our choice;
-    ``demo_z_rise_m`` is how far the demonstration's Z rises over the episode (4.4.5; see :meth:`LiftTask.demonstration`);
-    ``cost_weights`` weigh (c_MSE, c_maxz, c_s) in eq. 4.3 (equal there).
+    ``demo_z_rise_m`` is how far the demonstration's Z rises over the episode (4.4.5; see
+    :meth:`LiftTask.demonstration`); ``cost_weights`` weigh (c_MSE, c_maxz, c_s) in eq. 4.3 (equal there).
     """
 
     duration_s: float = 5.2

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
 #: A standing person's maximum forward push at shoulder height (Appendix C, after [39]), N.
 HUMAN_MAX_FORCE_N = 297.0
 

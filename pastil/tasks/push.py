@@ -14,8 +14,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pastil.policy import PolicyConfig
-from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, MassChange, Scene, arc_through, check_mass_range,
-                               check_push_duration, place_end_effector, push_cost)
+from pastil.tasks.base import (
+    Q_GRIPPER_DOWN,
+    ContactWatcher,
+    MassChange,
+    Scene,
+    arc_through,
+    check_mass_range,
+    check_push_duration,
+    place_end_effector,
+    push_cost,
+)
 from pastil.tasks.oracles import PDGains, PointOracle
 
 CUBE_HALF_M = 0.1

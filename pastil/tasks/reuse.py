@@ -14,8 +14,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pastil.policy import PolicyConfig
-from pastil.tasks.base import (Q_GRIPPER_DOWN, ContactWatcher, Scene, arc_through, check_push_duration,
-                               place_end_effector, push_cost)
+from pastil.tasks.base import (
+    Q_GRIPPER_DOWN,
+    ContactWatcher,
+    Scene,
+    arc_through,
+    check_push_duration,
+    place_end_effector,
+    push_cost,
+)
 from pastil.tasks.oracles import PDGains, TrajectoryOracle
 from pastil.tasks.push import CUBE_HALF_M, TABLE_TOP_Z_M
 
