@@ -89,24 +89,25 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 class _Progress:
-    """A progress line on stderr: redrawn in place on a terminal, one line per round otherwise."""
+    """A run's progress over its executions (ξ_nc and ξ_corr of each round, then the final one); each call
+    announces the next execution, so the one before it is done."""
 
     def __init__(self, label: str):
-        self.label = label
-        self.tty = sys.stderr.isatty()
+        self.label, self.bar = label, None
 
     def __call__(self, stage: str, round_index: int, rounds: int) -> None:
-        if not self.tty and stage != "nc":
-            return
-        done = round_index / rounds
-        bar = "#" * int(20 * done) + "-" * (20 - int(20 * done))
-        text = f"{self.label} [{bar}] round {min(round_index + 1, rounds)}/{rounds} {stage}"
-        print(("\r" + text.ljust(78)) if self.tty else text, end="" if self.tty else "\n", file=sys.stderr,
-              flush=True)
+        from pastil.progress import bar
+
+        if self.bar is None:
+            self.bar = bar(2 * rounds + 1, self.label, "execution")
+        else:
+            self.bar.update(1)
+        self.bar.set_postfix_str(f"round {min(round_index + 1, rounds)}/{rounds} {stage}")
 
     def close(self) -> None:
-        if self.tty:
-            print(file=sys.stderr)
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.close()
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -196,18 +197,30 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
+    from pastil.progress import bar
     from pastil.tuning import CANDIDATES, TUNING_SEEDS, best, tune
 
     learners = list(CANDIDATES) if args.learners == "all" else args.learners.split(",")
     tasks = args.tasks.split(",")
+    progress_bar = None
 
     def progress(n, total, row):
-        print(f"[{n}/{total}] {row['learner']} candidate {row['candidate']} {row['task']} seed {row['seed']}: "
-              f"relative final cost {row['relative_final_cost']:.3f} {row['failure']}", file=sys.stderr, flush=True)
+        nonlocal progress_bar
+        if progress_bar is None:
+            progress_bar = bar(total, "tuning", "run")
+        progress_bar.set_postfix_str(f"{row['learner']} candidate {row['candidate']} {row['task']} seed "
+                                     f"{row['seed']}: relative final cost {row['relative_final_cost']:.3f} "
+                                     f"{row['failure']}", refresh=False)
+        progress_bar.update(1)
 
-    with contextlib.redirect_stdout(sys.stderr):  # the sensitivity figure's skip messages
-        table = tune(learners, tasks, list(_seeds(args.seeds, TUNING_SEEDS)), profile=args.profile,
-                     assignments=args.set, rounds=args.rounds, workers=args.workers, out=args.out, progress=progress)
+    try:
+        with contextlib.redirect_stdout(sys.stderr):  # the sensitivity figure's skip messages
+            table = tune(learners, tasks, list(_seeds(args.seeds, TUNING_SEEDS)), profile=args.profile,
+                         assignments=args.set, rounds=args.rounds, workers=args.workers, out=args.out,
+                         progress=progress)
+    finally:
+        if progress_bar is not None:
+            progress_bar.close()
     print(best(table).reset_index().to_string(index=False))
     print(f"wrote tuning.csv, best.csv and the sensitivity figure (profile {args.profile}) to {args.out}",
           file=sys.stderr)

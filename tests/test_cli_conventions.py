@@ -4,6 +4,7 @@ syntax, and ``inspect`` of a plain folder and as JSON."""
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import os
 import sys
@@ -149,3 +150,30 @@ def test_inspect_json_is_one_machine_readable_list(tmp_path, capsys):
 def test_inspect_of_a_folder_without_runs_or_manifest_is_one_line(tmp_path, capsys):
     assert main(["inspect", str(tmp_path)]) == 1
     assert capsys.readouterr().err == f"pastil: error: {tmp_path}: no run files (*.h5) and no sweep manifest\n"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_a_runs_progress_bar_is_drawn_on_a_terminal_only(terminal, monkeypatch, tmp_path, capsys):
+    import pastil.run as run_module
+
+    def fake_run_to_file(*args, progress=None, **kwargs):  # three executions announced, no simulation
+        for stage, i in (("nc", 0), ("corr", 0), ("final", 1)):
+            progress(stage, i, 1)
+        raise ValueError("stopped after the progress")
+
+    monkeypatch.setattr(run_module, "run_to_file", fake_run_to_file)
+    stream = _Terminal()
+    if terminal:
+        monkeypatch.setattr(sys, "stderr", stream)
+    monkeypatch.setenv("COLUMNS", "100")
+    assert main(["run", "push", "--out", str(tmp_path)]) == 1
+    drawn = stream.getvalue() if terminal else capsys.readouterr().err
+    if terminal:
+        assert "push ha-pastil seed 0" in drawn and "3/3" in drawn and "round 1/1 final" in drawn
+    else:
+        assert drawn == "pastil: error: stopped after the progress\n"

@@ -16,7 +16,6 @@ import fcntl
 import json
 import os
 import resource
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -75,34 +74,24 @@ def _duration(seconds: float) -> str:
 
 
 class Progress:
-    """A progress bar over runs on stderr with the time left, estimated from the executions finished so far.
+    """A progress bar over a sweep's runs (:func:`pastil.progress.bar`), advanced by their executions, so that its
+    time left weighs a Reuse run (31 executions) more than a Push run (21)."""
 
-    Redrawn in place on a terminal; one line per finished run otherwise (logs, CI).
-    """
+    def __init__(self, total_executions: int, n_runs: int):
+        from pastil.progress import bar
 
-    def __init__(self, total_executions: int, n_runs: int, stream=None):
-        self.total, self.n_runs = total_executions, n_runs
-        self.done_executions = self.done_runs = self.failed = 0
-        self.start = time.perf_counter()
-        self.stream = stream or sys.stderr
-        self.tty = self.stream.isatty()
+        self.n_runs, self.done_runs, self.failed = n_runs, 0, 0
+        self.bar = bar(total_executions, f"{n_runs} runs", "execution")
 
     def __call__(self, spec: RunSpec, outcome: Outcome | None) -> None:
         self.done_runs += 1
-        self.done_executions += spec.executions
         self.failed += outcome is None or bool(outcome.reason)
-        elapsed = time.perf_counter() - self.start
-        frac = self.done_executions / max(1, self.total)
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-        bar = "#" * int(20 * frac) + "-" * (20 - int(20 * frac))
-        text = (f"[{bar}] {self.done_runs}/{self.n_runs} runs, {self.failed} failed, {_duration(elapsed)} elapsed, "
-                f"~{_duration(eta)} left; last {spec.file_name}")
-        print(("\r" + text.ljust(110)) if self.tty else text, end="" if self.tty else "\n", file=self.stream,
-              flush=True)
+        self.bar.set_postfix_str(f"{self.done_runs}/{self.n_runs} runs, {self.failed} failed, last {spec.file_name}",
+                                 refresh=False)
+        self.bar.update(spec.executions)
 
     def close(self) -> None:
-        if self.tty and self.done_runs:
-            print(file=self.stream)
+        self.bar.close()
 
 
 def _file_state(path: Path, spec: RunSpec) -> str:
