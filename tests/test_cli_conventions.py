@@ -112,7 +112,8 @@ def test_figures_prints_only_the_files_written_on_stdout(tmp_path, monkeypatch, 
     monkeypatch.setattr(analysis.tables, "write_tables", lambda runs, out: [])
     assert main(["figures", str(tmp_path / "data"), "--out", str(tmp_path / "figures")]) == 0
     captured = capsys.readouterr()
-    assert captured.out == f"{figure}\n" and "skip fig_4_2" in captured.err
+    scorecard = [tmp_path / "figures" / f"scorecard.{ext}" for ext in ("csv", "md")]  # the claims on the runs
+    assert captured.out.splitlines() == [str(p) for p in (figure, *scorecard)] and "skip fig_4_2" in captured.err
 
 
 def _folder_of_runs(folder):
