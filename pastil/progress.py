@@ -1,8 +1,8 @@
 """Progress bars of the long commands (a run's rounds, a sweep's runs, the tuning's runs), through tqdm.
 
 One library draws them all, with elapsed time and the time left, on stderr. They are quiet when stderr is not a
-terminal (logs, CI, pipes), as tqdm's ``disable=None`` decides, and in a Jupyter notebook they are its widget when
-ipywidgets is installed (tqdm.auto), drawn regardless of the terminal test, since a notebook has none.
+terminal (logs, CI, pipes), as tqdm's ``disable=None`` decides, and drawn in a Jupyter kernel, which has no terminal:
+as tqdm.auto's widget where ipywidgets is installed, as text in the cell's output otherwise.
 """
 
 from __future__ import annotations
@@ -18,6 +18,6 @@ def bar(total: int, description: str, unit: str):
         warnings.simplefilter("ignore")
         from tqdm.auto import tqdm
 
-        notebook = tqdm.__module__.startswith("tqdm.notebook")
+        notebook = "ipykernel" in sys.modules
         return tqdm(total=total, desc=description, unit=unit, file=sys.stderr, dynamic_ncols=True, leave=True,
                     disable=False if notebook else None)

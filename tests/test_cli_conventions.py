@@ -158,8 +158,9 @@ class _Terminal(io.StringIO):
         return True
 
 
-@pytest.mark.parametrize("terminal", [False, True])
-def test_a_runs_progress_bar_is_drawn_on_a_terminal_only(terminal, monkeypatch, tmp_path, capsys):
+@pytest.mark.parametrize("where", ["pipe", "terminal", "notebook"])
+def test_a_runs_progress_bar_is_drawn_on_a_terminal_or_in_a_notebook_not_in_a_pipe(where, monkeypatch, tmp_path,
+                                                                                    capsys):
     import pastil.run as run_module
 
     def fake_run_to_file(*args, progress=None, **kwargs):  # three executions announced, no simulation
@@ -168,13 +169,15 @@ def test_a_runs_progress_bar_is_drawn_on_a_terminal_only(terminal, monkeypatch, 
         raise ValueError("stopped after the progress")
 
     monkeypatch.setattr(run_module, "run_to_file", fake_run_to_file)
-    stream = _Terminal()
-    if terminal:
+    stream = _Terminal() if where == "terminal" else io.StringIO()
+    if where != "pipe":
         monkeypatch.setattr(sys, "stderr", stream)
+    if where == "notebook":  # a Jupyter kernel's output has no terminal
+        monkeypatch.setitem(sys.modules, "ipykernel", types.ModuleType("ipykernel"))
     monkeypatch.setenv("COLUMNS", "100")
     assert main(["run", "push", "--out", str(tmp_path)]) == 1
-    drawn = stream.getvalue() if terminal else capsys.readouterr().err
-    if terminal:
+    drawn = capsys.readouterr().err if where == "pipe" else stream.getvalue()
+    if where != "pipe":
         assert "push ha-pastil seed 0" in drawn and "3/3" in drawn and "round 1/1 final" in drawn
     else:
         assert drawn == "pastil: error: stopped after the progress\n"
