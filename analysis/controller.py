@@ -8,14 +8,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from analysis import style
-from pastil.provenance import open_checked
+from pastil.dataset import read_study
 
 MAX_SCHEMA_VERSION = 1
 
 
 def _read(path: Path) -> dict[str, np.ndarray]:
-    with open_checked(path, kind="study", max_schema_version=MAX_SCHEMA_VERSION) as f:
-        return {name: f[name][()] for name in f}
+    return read_study(path, MAX_SCHEMA_VERSION).arrays
 
 
 def _six_panels(title: str):

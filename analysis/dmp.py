@@ -8,14 +8,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from analysis import style
-from pastil.provenance import open_checked
+from pastil.dataset import read_study
 
 MAX_SCHEMA_VERSION = 1
 
 
-def _read(path: Path, group: str) -> dict[str, np.ndarray]:
-    with open_checked(path, kind="study", max_schema_version=MAX_SCHEMA_VERSION) as f:
-        return {name: f[group][name][()] for name in f[group]}
+def _read(path: Path) -> dict[str, dict[str, np.ndarray]]:
+    """The study's trajectories (``simple``, ``realistic``, ``realistic_pydmps``), each a dict of arrays."""
+    return read_study(path, MAX_SCHEMA_VERSION).groups
 
 
 def _trajectories(d: dict, dofs: list[int], title: str):
@@ -50,27 +50,27 @@ def _weights(d: dict, dofs: list[int], title: str):
 def fig_A_1(path: Path, out_dir: Path) -> list[Path]:
     """Fig. A.1: a simple trajectory before and after one weight increment."""
     style.setup()
-    return style.save(_trajectories(_read(path, "simple"), [0], "Simple trajectory: one weight update"), out_dir,
+    return style.save(_trajectories(_read(path)["simple"], [0], "Simple trajectory: one weight update"), out_dir,
                       "fig_A_1")
 
 
 def fig_A_2(path: Path, out_dir: Path) -> list[Path]:
     """Fig. A.2: the simple trajectory's weights and the increment applied."""
     style.setup()
-    return style.save(_weights(_read(path, "simple"), [0], "Simple trajectory: weights and update"), out_dir, "fig_A_2")
+    return style.save(_weights(_read(path)["simple"], [0], "Simple trajectory: weights and update"), out_dir, "fig_A_2")
 
 
 def fig_A_3(path: Path, out_dir: Path) -> list[Path]:
     """Fig. A.3: a task's initial demonstration (circle arc) before and after the increment, x, y, z."""
     style.setup()
-    fig = _trajectories(_read(path, "realistic"), [0, 1, 2], "Circle-arc demonstration: one weight update")
+    fig = _trajectories(_read(path)["realistic"], [0, 1, 2], "Circle-arc demonstration: one weight update")
     return style.save(fig, out_dir, "fig_A_3")
 
 
 def fig_A_4(path: Path, out_dir: Path) -> list[Path]:
     """Fig. A.4: the circle arc's weights and the increment."""
     style.setup()
-    fig = _weights(_read(path, "realistic"), [0, 1, 2], "Circle-arc demonstration: weights and update")
+    fig = _weights(_read(path)["realistic"], [0, 1, 2], "Circle-arc demonstration: weights and update")
     return style.save(fig, out_dir, "fig_A_4")
 
 
@@ -81,7 +81,8 @@ def fig_A_5(path: Path, out_dir: Path) -> list[Path]:
     by x (g − y0) φᵀΔw / (α_z β_z), far less than the intended ΔP.
     """
     style.setup()
-    d, p = _read(path, "realistic"), _read(path, "realistic_pydmps")
+    trajectories = _read(path)
+    d, p = trajectories["realistic"], trajectories["realistic_pydmps"]
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
     panels = ((axes[0], d, "attractor shift (pastil)"), (axes[1], p, "raw Δw, x (g − y0) front term (pydmps)"))
     for ax, data, title in panels:

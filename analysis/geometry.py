@@ -7,36 +7,25 @@ evaluated from the stored Reuse configuration by the task's own pure function (n
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 from matplotlib.patches import Rectangle
 
 from analysis import style
-from pastil import config as cfgmod
-from pastil.dataset import open_run
-from pastil.tasks import TASKS, make_task
-
-CUBE_M = 0.2
+from pastil.dataset import read_round, read_task, read_time, run_identity
 
 
 def _first_run(paths, task: str):
     for path in paths:
-        with open_run(path) as f:
-            if f.attrs["task"] == task:
-                return Path(path)
+        if run_identity(path)[0] == task:
+            return Path(path)
     return None
 
 
-def _task(path: Path, name: str):
-    with open_run(path) as f:
-        config = json.loads(f.attrs["config"])
-    return make_task(name, cfgmod.from_dict(TASKS[name][1], config["task"]))
-
-
-def _cube(ax, x, y, colour, label):
-    ax.add_patch(Rectangle((y - CUBE_M / 2, x - CUBE_M / 2), CUBE_M, CUBE_M, color=colour, alpha=0.8, label=label))
+def _cube(ax, task, x, y, colour, label):
+    half = task.cube_half_m
+    ax.add_patch(Rectangle((y - half, x - half), 2 * half, 2 * half, color=colour, alpha=0.8, label=label))
 
 
 def _top_view(ax, title: str):
@@ -55,12 +44,12 @@ def schematics(paths, out_dir: Path) -> list[Path]:
     if push is None:
         print("skip fig_4_2: needs a push run")
     else:
-        task = _task(push, "push")
+        task = read_task(push)
         c = task.config
         fig, ax = plt.subplots(figsize=(5, 5))
         _top_view(ax, "Push task, top view")
         ax.add_patch(Rectangle((c.table_edge_y_m - 0.8, 0.4), 0.8, 0.6, color="tan", alpha=0.5, label="table"))
-        _cube(ax, c.cube_start_m[0], c.cube_start_m[1], "tab:green", "cube (1 kg)")
+        _cube(ax, task, c.cube_start_m[0], c.cube_start_m[1], "tab:green", "cube (1 kg)")
         ax.plot([c.mass_line_y_m] * 2, [0.4, 1.0], "r-", label="mass line")
         _, demo = task.demonstration()
         ax.plot(demo[:, 1], demo[:, 0], "k--", label="demonstration")
@@ -72,14 +61,14 @@ def schematics(paths, out_dir: Path) -> list[Path]:
     if reuse is None:
         print("skip fig_4_7, fig_4_8, fig_4_9: need a reuse run")
         return written
-    task = _task(reuse, "reuse")
+    task = read_task(reuse)
     c = task.config
     fig, ax = plt.subplots(figsize=(5, 5))
     _top_view(ax, "Policy Reuse Push task, top view")
     ax.add_patch(Rectangle((-c.table_half_width_m, c.table_near_x_m), 2 * c.table_half_width_m, c.table_depth_m,
                            color="tan", alpha=0.5, label="table"))
-    _cube(ax, c.cube_x_m, c.cube_abs_y_m, "tab:green", "initial task's cube")
-    _cube(ax, c.cube_x_m, -c.cube_abs_y_m, "tab:red", "final task's cube")
+    _cube(ax, task, c.cube_x_m, c.cube_abs_y_m, "tab:green", "initial task's cube")
+    _cube(ax, task, c.cube_x_m, -c.cube_abs_y_m, "tab:red", "final task's cube")
     _, demo = task.demonstration()
     ax.plot(demo[:, 1], demo[:, 0], "k--", label="demonstration")
     ax.legend(fontsize=7, loc="lower left")
@@ -109,8 +98,7 @@ def initial_trajectories(paths, out_dir: Path) -> list[Path]:
         if path is None:
             print(f"skip {name}: needs a {task} run")
             continue
-        with open_run(path) as f:
-            t, ref = f["t"][()], f["round_000/xi_ref"][()][:, dof]
+        t, ref = read_time(path), read_round(path, 0).xi_ref[:, dof]
         fig, ax = plt.subplots(figsize=(6, 3.5))
         ax.plot(t, ref)
         ax.set_title(f"initial {style.DOF_NAMES[dof]} trajectory, {task}")
@@ -128,14 +116,14 @@ def correction_triple(paths, out_dir: Path) -> list[Path]:
     if path is None:
         print("skip fig_3_1: needs a run")
         return []
-    with open_run(path) as f:
-        dof = 2 if f.attrs["task"] == "lift" else 1
-        t, g = f["t"][()], f["round_000"]
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        for key, label in (("xi_ref", "ξ_ref (rollout)"), ("xi_nc", "ξ_nc (no correction)"),
-                           ("xi_corr", "ξ_corr (corrected)")):
-            ax.plot(t, g[key][()][:, dof], label=label)
-        ax.set_title(f"{f.attrs['task']}, round 0, {style.DOF_NAMES[dof]}")
+    task = run_identity(path)[0]
+    dof = 2 if task == "lift" else 1
+    t, first = read_time(path), read_round(path, 0)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for xi, label in ((first.xi_ref, "ξ_ref (rollout)"), (first.xi_nc, "ξ_nc (no correction)"),
+                      (first.xi_corr, "ξ_corr (corrected)")):
+        ax.plot(t, xi[:, dof], label=label)
+    ax.set_title(f"{task}, round 0, {style.DOF_NAMES[dof]}")
     ax.set_xlabel("t [s]")
     ax.set_ylabel(f"{style.DOF_NAMES[dof]} [m]")
     ax.legend(fontsize=7)

@@ -14,7 +14,6 @@ A figure whose runs are missing is skipped, with a message naming what it needs.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,27 +22,18 @@ import numpy as np
 import pandas as pd
 
 from analysis import style
-from pastil import config as cfgmod
-from pastil.dataset import costs_table, open_run, run_identity
+from pastil.dataset import costs_table, read_evaluations, read_final, read_run, read_task, read_time, run_identity
 from pastil.policy import PolicyConfig
-from pastil.tasks import TASKS, make_task
+from pastil.tasks.base import named_weights
 
 LEARNER_ORDER = ("ha-pastil", "pastil", "position-only", "mean-var")
-
-#: (task, cost prefix) -> component names, in the order of their weights.
-COMPONENTS = {
-    ("push", ""): ("c_y", "c_t", "c_s"),
-    ("lift", ""): ("c_mse", "c_maxz", "c_s"),
-    ("reuse", ""): ("c_y", "c_t", "c_s"),
-    ("reuse", "initial_"): ("c_y", "c_t", "c_s"),
-}
 
 
 @dataclass(frozen=True)
 class Breakdown:
     name: str
     task: str
-    prefix: str
+    prefix: str  # of the cost components: "initial_" for the Reuse initial task's (c_s is shared by both tasks)
     learner: str
     variant: str = "default"
     corrected: bool = False  # score the rounds' ξ_corr executions (the oracle's actual corrections) instead of ξ_nc
@@ -100,15 +90,10 @@ POLICIES = [
 ]
 
 
-def _task_config(path: Path, task: str):
-    with open_run(path) as f:
-        config = json.loads(f.attrs["config"])
-    return cfgmod.from_dict(TASKS[task][1], config["task"])
-
-
-def cost_weights(path: Path, task: str) -> np.ndarray:
-    """The weights of the task's cost components (eqs. 4.1/4.3), from the configuration stored in ``path``."""
-    return np.asarray(_task_config(path, task).cost_weights, float)
+def cost_weights(path: Path) -> dict[str, float]:
+    """The weight of each cost component of the run's task (eqs. 4.1/4.3), by name in the task's order, from the
+    configuration stored in ``path``."""
+    return named_weights(read_task(path))
 
 
 def _rounds_only(df: pd.DataFrame) -> pd.DataFrame:
@@ -119,19 +104,13 @@ def _corrected_costs(paths: list[Path]) -> pd.DataFrame:
     """Cost of each round's ξ_corr execution, scored by the task's own cost function on the stored arrays."""
     rows = []
     for path in paths:
-        task_name, learner, variant = run_identity(path)
-        task = make_task(task_name, _task_config(path, task_name))
-        with open_run(path) as f:
-            t = f["t"][()]
-            seed = int(f.attrs["seed"])
-            k_max = json.loads(f.attrs["config"]).get("policy", {}).get("stiffness_max_n_per_m",
-                                                                        PolicyConfig.stiffness_max_n_per_m)
-            for i in range(int(f.attrs["n_rounds"])):
-                g = f[f"round_{i:03d}"]
-                bodies = {k[: -len("_xyz_corr")]: g["extras"][k][()] for k in g["extras"] if k.endswith("_xyz_corr")}
-                cost = task.cost(t, g["xi_corr"][()], g["stiffness"][()], bodies, stiffness_max_n_per_m=k_max)
-                rows += [dict(file=str(path), task=task_name, learner=learner, variant=variant, seed=seed, round=i,
-                              label=f"round_{i:03d}", component=k, value=v) for k, v in cost.items()]
+        run, task = read_run(path), read_task(path)
+        k_max = run.config.get("policy", {}).get("stiffness_max_n_per_m", PolicyConfig.stiffness_max_n_per_m)
+        for rnd in run.rounds:
+            bodies = {k[: -len("_xyz_corr")]: v for k, v in rnd.extras.items() if k.endswith("_xyz_corr")}
+            cost = task.cost(run.t_s, rnd.xi_corr, rnd.stiffness, bodies, stiffness_max_n_per_m=k_max)
+            rows += [dict(file=str(path), task=run.task, learner=run.learner, variant=run.variant, seed=run.seed,
+                          round=rnd.index, component=k, value=v) for k, v in cost.items()]
     return pd.DataFrame(rows)
 
 
@@ -166,15 +145,15 @@ def cost_breakdowns(paths: list[Path], out_dir: Path) -> list[Path]:
         if runs.empty:
             print(f"skip {spec.name}: needs {spec.variant} {spec.task} runs of {spec.learner}")
             continue
-        weights = cost_weights(Path(runs.file.iloc[0]), spec.task)
+        weights = cost_weights(Path(runs.file.iloc[0]))
         which = f" ({'initial' if spec.prefix else 'final'} task)" if spec.task == "reuse" else ""
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
         what = ", corrected executions" if spec.corrected else ""
         fig, ax = _axes(f"{spec.task}{which}: {spec.learner}{variant}{what}, mean over {_seeds(runs.seed.nunique())}")
         bottom = None
-        for comp, w in zip(COMPONENTS[(spec.task, spec.prefix)], weights):
+        for comp, w in weights.items():
             key = comp if comp == "c_s" else spec.prefix + comp
-            mean = runs[runs.component == key].groupby("round").value.mean() * w / weights.sum()
+            mean = runs[runs.component == key].groupby("round").value.mean() * w / sum(weights.values())
             ax.bar(mean.index, mean.values, bottom=None if bottom is None else bottom.values, label=comp)
             bottom = mean if bottom is None else bottom + mean
         penalty = runs[runs.component == spec.prefix + "penalty"].groupby("round").value.mean()
@@ -200,9 +179,10 @@ def comparisons(paths: list[Path], out_dir: Path) -> list[Path]:
             continue
         total = runs[runs.component == spec.prefix + "total"].set_index(["file", "label"]).value
         if spec.without_stiffness:
-            weights = cost_weights(Path(runs.file.iloc[0]), spec.task)
+            weights = cost_weights(Path(runs.file.iloc[0]))
+            w_sum, w_s = sum(weights.values()), weights["c_s"]
             s = runs[runs.component == "c_s"].set_index(["file", "label"]).value
-            total = (total * weights.sum() - weights[2] * s) / (weights.sum() - weights[2])
+            total = (total * w_sum - w_s * s) / (w_sum - w_s)
         table = runs.drop_duplicates(["file", "label"]).set_index(["file", "label"])[["learner", "variant", "round"]]
         table = table.assign(value=total).reset_index()
         series = "variant" if len(spec.variants) > 1 else "learner"
@@ -247,13 +227,11 @@ def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
             continue
         refs, execs, stiff, events = [], [], [], []
         for path in files:
-            with open_run(path) as f:
-                t = f["t"][()]
-                refs.append(f["final/extras/xi_ref"][()][:, spec.dof])  # the learned reference, as executed
-                execs.append(f["final/xi"][()][:, spec.dof])
-                stiff.append(f["final/stiffness"][()][:, spec.dof])
-                names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["final/events/name"][()]]
-                events.append(list(zip(names, f["final/events/time_s"][()])))
+            t, final = read_time(path), read_final(path)
+            refs.append(final.extras["xi_ref"][:, spec.dof])  # the learned reference, as executed
+            execs.append(final.xi[:, spec.dof])
+            stiff.append(final.stiffness[:, spec.dof])
+            events.append(list(final.events))
         axis = style.DOF_NAMES[spec.dof]
         variant = "" if spec.variant == "default" else f" [{spec.variant}]"
         title = f"{spec.task}: {spec.learner}{variant}, mean ± sd over {_seeds(len(files))}"
@@ -278,12 +256,11 @@ def constant_stiffness_executions(paths: list[Path], out_dir: Path) -> list[Path
         return []
     series: dict[str, list[np.ndarray]] = {}
     for path in files:
-        with open_run(path) as f:
-            t = f["t"][()]
-            for label, group in (("constant 50 N/m", "evaluations/constant_50"), ("learned", "final"),
-                                 ("constant 1500 N/m", "evaluations/constant_1500")):
-                if group in f:
-                    series.setdefault(label, []).append(f[group]["xi"][()][:, 1])
+        t, evaluations = read_time(path), read_evaluations(path)
+        for label, execution in (("constant 50 N/m", evaluations.get("constant_50")), ("learned", read_final(path)),
+                                 ("constant 1500 N/m", evaluations.get("constant_1500"))):
+            if execution is not None:
+                series.setdefault(label, []).append(execution.xi[:, 1])
     fig, ax = _axes(f"reuse: learned trajectory at three stiffnesses, mean ± sd over {_seeds(len(files))}")
     for label, arrays in series.items():
         _band(ax, t, arrays, label)

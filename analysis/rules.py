@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -10,15 +9,15 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 
 from analysis import style
-from pastil.provenance import open_checked
+from pastil.dataset import read_study
 
 MAX_SCHEMA_VERSION = 1
 _COLOURS = ["tab:red", "tab:green", "tab:blue", "lightgrey", "black"]
 
 
 def _read(path: Path) -> tuple[dict[str, np.ndarray], dict]:
-    with open_checked(path, kind="study", max_schema_version=MAX_SCHEMA_VERSION) as f:
-        return {name: f[name][()] for name in f}, json.loads(f.attrs["config"])
+    study = read_study(path, MAX_SCHEMA_VERSION)
+    return study.arrays, study.config
 
 
 def _names(config: dict) -> dict[int, str]:

@@ -7,7 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from analysis import style
-from pastil.provenance import open_checked
+from pastil.dataset import read_study
 
 CAPTIONS = {
     "fig_1_1": "The simulated Panda at the start of the Push task",
@@ -21,12 +21,12 @@ def all_figures(path: Path, out_dir: Path) -> list[Path]:
     """One figure per stored view."""
     style.setup()
     written = []
-    with open_checked(path, kind="study", max_schema_version=1) as f:
-        for name in sorted(f):
-            fig, ax = plt.subplots(figsize=(6.4, 4.8))
-            ax.imshow(f[name][()])
-            ax.set_axis_off()
-            ax.set_title(CAPTIONS.get(name, name), fontsize=9)
-            fig.tight_layout()
-            written += style.save(fig, out_dir, name)
+    views = read_study(path).arrays
+    for name in sorted(views):
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+        ax.imshow(views[name])
+        ax.set_axis_off()
+        ax.set_title(CAPTIONS.get(name, name), fontsize=9)
+        fig.tight_layout()
+        written += style.save(fig, out_dir, name)
     return written

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 
@@ -9,11 +10,28 @@ import h5py
 import numpy as np
 import pytest
 
+from pastil import config as cfgmod
 from pastil import dataset
-from pastil.dataset import SCHEMA_VERSION, costs_table, open_run, read_run, rounds_table, summary, write_run
+from pastil.dataset import (
+    SCHEMA_VERSION,
+    costs_table,
+    open_run,
+    read_evaluations,
+    read_final,
+    read_round,
+    read_run,
+    read_study,
+    read_task,
+    read_time,
+    rounds_table,
+    summary,
+    write_run,
+)
 from pastil.errors import DataFileError, OutputExistsError
-from pastil.provenance import stamp
+from pastil.provenance import atomic_h5, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.tasks import PushConfig, PushTask
+from pastil.tasks.base import named_weights
 
 SEGMENTS = ("none", "consistent", "inconsistent", "first")
 
@@ -288,3 +306,51 @@ def test_costs_table_reads_a_changed_file_again(tmp_path):
     assert after["final", "total"] == before["final", "total"] + 1.0
     write_run(path, synthetic_run(seed=7), force=True)
     assert set(costs_table([path]).seed) == {7}
+
+
+def test_partial_readers_give_what_read_run_gives(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run())
+    whole = read_run(path)
+    t = read_time(path)
+    assert t.dtype == whole.t_s.dtype and t.tobytes() == whole.t_s.tobytes()
+    for i in (0, 2):
+        r, s = read_round(path, i), whole.rounds[i]
+        _assert_same_arrays(r, s, ROUND_ARRAYS)
+        assert r.index == i and r.cost == s.cost and r.events == s.events and r.draws == s.draws
+        _assert_same_dicts_of_arrays(r.extras, s.extras)
+    final = read_final(path)
+    _assert_same_arrays(final, whole.final, ["xi", "stiffness"])
+    assert final.cost == whole.final.cost and final.events == whole.final.events == (("contact_begin", 0.79),)
+    _assert_same_dicts_of_arrays(final.extras, whole.final.extras)
+    evaluations = read_evaluations(path)
+    assert list(evaluations) == ["constant_50"]
+    _assert_same_arrays(evaluations["constant_50"], whole.evaluations["constant_50"], ["xi", "stiffness"])
+
+
+def test_partial_readers_refuse_what_the_run_lacks(tmp_path):
+    path = write_run(tmp_path / "run.h5", synthetic_run(n_rounds=2, final=False))
+    with pytest.raises(IndexError, match="no round 2 in a run of 2 rounds"):
+        read_round(path, 2)
+    with pytest.raises(DataFileError, match="the run has no final execution"):
+        read_final(path)
+    assert read_evaluations(path) == {}
+
+
+def test_read_task_builds_the_task_as_it_ran(tmp_path):
+    config = PushConfig(cube_mass_kg=2.0, cost_weights=(3.0, 1.0, 0.5))
+    run = dataclasses.replace(synthetic_run(n_rounds=1), config={"task": cfgmod.to_dict(config)})
+    task = read_task(write_run(tmp_path / "run.h5", run))
+    assert isinstance(task, PushTask) and task.config == config
+    assert named_weights(task) == {"c_y": 3.0, "c_t": 1.0, "c_s": 0.5}
+
+
+def test_read_study_returns_flat_arrays_and_one_level_of_groups(tmp_path):
+    path = tmp_path / "study.h5"
+    with atomic_h5(path) as f:
+        stamp(f, kind="study", schema_version=1, config={"study": "dmp-increments", "n": 3})
+        f.create_dataset("t_s", data=np.arange(3.0))
+        f.create_group("simple").create_dataset("w_p", data=np.ones((2, 6)))
+    study = read_study(path)
+    assert study.name == "dmp-increments" and study.config == {"study": "dmp-increments", "n": 3}
+    assert list(study.arrays) == ["t_s"] and np.array_equal(study.arrays["t_s"], np.arange(3.0))
+    assert list(study.groups) == ["simple"] and np.array_equal(study.groups["simple"]["w_p"], np.ones((2, 6)))

@@ -102,14 +102,14 @@ def test_command_line_error_prints_no_traceback(tmp_path):
 
 
 def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, tmp_path):
-    from analysis.learning import COMPONENTS, all_figures, cost_weights
+    from analysis.learning import all_figures, cost_weights
     from pastil.dataset import costs_table
 
     df = costs_table([lift_file])
-    weights = cost_weights(lift_file, "lift")
+    weights = cost_weights(lift_file)
     for _, g in df.groupby("label"):
         c = dict(zip(g.component, g.value))
-        stacked = sum(w * c[k] for k, w in zip(COMPONENTS[("lift", "")], weights)) / weights.sum()
+        stacked = sum(w * c[k] for k, w in weights.items()) / sum(weights.values())
         assert stacked == pytest.approx(c["total"], rel=1e-12)
     written = {p.name for p in all_figures([lift_file], tmp_path)}
     assert {"fig_5_5.png", "fig_5_6.pdf", "fig_5_7.png", "fig_5_8.png"} <= written

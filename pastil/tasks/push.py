@@ -63,6 +63,8 @@ class PushTask:
 
     name = "push"
     weight_names = ("c_y", "c_t", "c_s")
+    #: Half the side of the cube, m.
+    cube_half_m = CUBE_HALF_M
     #: Inclusive ranges of each cost component; the conformance test checks them.
     cost_ranges = {"c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.0), "total": (0.0, 2.0)}
 

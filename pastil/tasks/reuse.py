@@ -62,6 +62,8 @@ class ReuseTask:
 
     name = "reuse"
     weight_names = ("c_y", "c_t", "c_s")
+    #: Half the side of the cubes, m.
+    cube_half_m = CUBE_HALF_M
     cost_ranges = {
         "c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.5), "total": (0.0, 2.5),
         "initial_c_y": (0.0, 2.0), "initial_c_t": (0.0, 1.0), "initial_penalty": (0.0, 0.5),
