@@ -1,13 +1,13 @@
 """Every figure the given files support: set-ups (chapter 4, Fig. 3.1) and learning results (chapter 5,
 Appendix H) from run files, and the appendix studies' figures (Figs. 1.1, 3.3-3.7, 4.1, 4.4, 4.6, Appendices A-D)
-from study files, each drawn by the same function the study itself calls after writing its file."""
+from study files, each drawn from its file alone (the studies write their files and draw nothing)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from analysis import controller, dmp, geometry, learning, push_turn, rules, scenes
-from pastil.studies import study_name
+from pastil.dataset import study_name
 
 
 def all_figures(paths, out_dir: Path) -> list[Path]:

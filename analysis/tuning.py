@@ -1,10 +1,10 @@
 """The tuning's sensitivity figure: does the ranking of PASTIL against HA-PASTIL depend on the rates?
 
-Drawn from ``tuning.csv`` alone (written by :func:`pastil.tuning.tune`, which calls :func:`sensitivity` beside
-it). One row of heatmaps per rule learner and a last row of their difference; one column per task (mean final
-cost over the tuning seeds, one colour scale per task shared by both learners) and a last column of the score the
-selection uses (mean over tasks of final / round-0 cost). Solid box: the shared candidate; dashed: the learner's
-separate best. A cell any of whose runs failed is marked "fail".
+Drawn from ``tuning.csv`` alone (written by :func:`pastil.tuning.tune`; ``pastil tune`` then calls
+:func:`sensitivity` beside it). One row of heatmaps per rule learner and a last row of their difference; one
+column per task (mean final cost over the tuning seeds, one colour scale per task shared by both learners) and a
+last column of the score the selection uses (mean over tasks of final / round-0 cost). Solid box: the shared
+candidate; dashed: the learner's separate best. A cell any of whose runs failed is marked "fail".
 """
 
 from __future__ import annotations

@@ -148,7 +148,7 @@ def with_bases(names: Iterable[str]) -> tuple[str, ...]:
 
 
 def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *, rounds: int | None = None,
-                       tasks: str | Iterable[str] = tuple(TASKS), learners: str | Iterable[str] = tuple(LEARNERS),
+                       tasks: str | Iterable[str] = TASKS.builtin, learners: str | Iterable[str] = LEARNERS.builtin,
                        extra: Iterable[str] = (), ablations: bool = True) -> Grid:
     """The sweep grid of one configuration.
 
@@ -205,7 +205,7 @@ def _clock(seconds: float) -> str:
 
 def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT_SEEDS, rounds: int | None = None,
                     configurations: str | Iterable[str] | None = None, workers: int | None = None, *,
-                    tasks: str | Iterable[str] = tuple(TASKS), learners: str | Iterable[str] = tuple(LEARNERS),
+                    tasks: str | Iterable[str] = TASKS.builtin, learners: str | Iterable[str] = LEARNERS.builtin,
                     extra: Iterable[str] = (), ablations: bool = True, force: bool = False,
                     progress=Progress) -> dict[str, Summary]:
     """Run the sweep of every configuration not yet complete, in sequence, into ``OUT/<configuration>/``.

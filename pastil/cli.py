@@ -65,9 +65,11 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
     names = list(STUDIES) if args.name == "all" else [args.name]
     _check_gui(args)
+    study_figures = _analysis("figures").study_figures
     for name in names:
-        for path in run_study(name, args.out, seed=_one_seed(args.seed), gui=args.gui, force=args.force):
-            print(path)
+        path = run_study(name, args.out, seed=_one_seed(args.seed), gui=args.gui, force=args.force)
+        for written in [path, *study_figures(path, args.out / "figures")]:
+            print(written)
     return 0
 
 
@@ -149,8 +151,7 @@ def _cmd_config(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from pastil.dataset import open_run
-    from pastil.studies import study_name
+    from pastil.dataset import open_run, study_name
     from pastil.sweep import manifest as sweep_manifest
 
     all_figures, study_figures = _analysis("figures").all_figures, _analysis("figures").study_figures
@@ -218,6 +219,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             table = tune(learners, tasks, list(_seeds(args.seeds, TUNING_SEEDS)), profile=args.profile,
                          assignments=args.set, rounds=args.rounds, workers=args.workers, out=args.out,
                          progress=progress)
+            _analysis("tuning").sensitivity(args.out / "tuning.csv", args.out)
     finally:
         if progress_bar is not None:
             progress_bar.close()

@@ -17,6 +17,7 @@ import dataclasses
 import functools
 import json
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -33,7 +34,7 @@ from pastil.tasks import TASKS, Task, make_task
 
 __all__ = ["SCHEMA_VERSION", "KIND", "write_run", "read_run", "open_run", "run_identity", "read_time", "read_round",
            "read_final", "read_evaluations", "read_task", "costs_table", "rounds_table", "summary", "changed_settings",
-           "StudyData", "read_study"]
+           "StudyData", "read_study", "write_study", "study_name"]
 
 #: Version of the layout below; readers accept 1..SCHEMA_VERSION (see docs/dataset.md for the policy). Version 2:
 #: the ``config`` holds the controller, the robot model and the profile, under which the stiffness (closed-loop
@@ -353,6 +354,65 @@ def read_study(path: str | os.PathLike, max_schema_version: int = 1) -> StudyDat
         config = json.loads(f.attrs["config"])
         groups = {name: _datasets(g) for name, g in f.items() if isinstance(g, h5py.Group)}
         return StudyData(name=str(config["study"]), config=config, arrays=_datasets(f), groups=groups)
+
+
+def write_study(path: str | os.PathLike, config: Mapping[str, Any],
+                arrays: Mapping[str, np.ndarray | Mapping[str, np.ndarray]], *, schema_version: int,
+                force: bool = False, compress: bool = False) -> Path:
+    """Write one appendix study's file atomically, in the layout :func:`read_study` reads.
+
+    Parameters
+    ----------
+    path : path
+        Destination ``<out_dir>/<name>.h5``; its folder is created.
+    config : mapping
+        The study's configuration, stored as the file's ``config``; ``config["study"]`` is its name
+        (:func:`study_name`).
+    arrays : mapping
+        Top-level datasets by name; a mapping as a value is a group of datasets one level deep.
+    schema_version : int
+        The version of the study's own layout, which its figure functions check.
+    force : bool
+        Overwrite an existing file. Without it an existing file is refused and left untouched.
+    compress : bool
+        Store every dataset with gzip and shuffle (lossless), for large arrays such as images.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    pastil.errors.OutputExistsError
+        ``path`` exists and ``force`` is False.
+    """
+    path = Path(path)
+    options = {"compression": "gzip", "shuffle": True} if compress else {}
+    with atomic_h5(path, force=force) as f:
+        stamp(f, kind="study", schema_version=schema_version, config=dict(config))
+        for name, value in arrays.items():
+            if isinstance(value, Mapping):
+                g = f.create_group(name)
+                for inner, array in value.items():
+                    g.create_dataset(inner, data=array, **options)
+            else:
+                f.create_dataset(name, data=value, **options)
+    return path
+
+
+def study_name(path: str | os.PathLike) -> str:
+    """The name of the study a complete pastil study file holds.
+
+    Any schema version is accepted here: each study's figure functions refuse the versions they cannot read.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        ``path`` is missing, partial, corrupt, foreign or not a study file (one line naming why).
+    """
+    with open_checked(path, kind="study", max_schema_version=sys.maxsize) as f:
+        return str(json.loads(f.attrs["config"])["study"])
 
 
 def _datasets(g: h5py.Group) -> dict[str, np.ndarray]:

@@ -1,6 +1,6 @@
 """``pastil reproduce``: the README's main job.
 
-The reproduction runs every appendix study (each writes its HDF5 file and regenerates its figures from it), then,
+The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), then,
 under each profile (ours and the thesis's by default; :mod:`pastil.profiles`), a sweep preset
 (:data:`pastil.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
 grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
@@ -13,8 +13,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from pastil.dataset import study_name
 from pastil.errors import PastilError
-from pastil.studies import STUDIES, run_study, study_name
+from pastil.studies import STUDIES, run_study
 
 
 def _complete_study(path: Path) -> bool:
@@ -25,6 +26,22 @@ def _complete_study(path: Path) -> bool:
         return False
 
 
+def _study_with_figures(name: str, out_dir: Path, *, force: bool = False) -> list[Path]:
+    """Run the study ``name`` into ``out_dir`` and draw its figures from its file into ``out_dir/figures``.
+
+    Module-level, so that a worker process runs the study and draws its figures in one job.
+
+    Returns
+    -------
+    list of Path
+        The study's HDF5 file, then its figure files.
+    """
+    from analysis.figures import study_figures
+
+    path = run_study(name, out_dir, force=force)
+    return [path, *study_figures(path, Path(out_dir) / "figures")]
+
+
 def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
     """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
     from pastil.provenance import remove_stale_partials
@@ -33,7 +50,7 @@ def _run_studies(folder: Path, *, force: bool, workers: int | None, written: lis
     remove_stale_partials(folder)
     todo = [name for name in STUDIES if force or not _complete_study(folder / f"{name}.h5")]
     with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
-        futures = {name: backend.executor.submit(run_study, name, folder, force=True) for name in todo}
+        futures = {name: backend.executor.submit(_study_with_figures, name, folder, force=True) for name in todo}
         try:
             for name in STUDIES:
                 print(f"study {name}: {STUDIES[name][1]}", flush=True)

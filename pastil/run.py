@@ -28,7 +28,6 @@ from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.sim.world import World
 from pastil.tasks import TASKS, make_task
-from pastil.tasks.base import Q_GRIPPER_DOWN
 from pastil.variants import DEFAULT_ROUNDS, VARIANTS
 
 
@@ -102,7 +101,7 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, profile
         raise ValueError(f"unknown variant {variant!r}; expected one of: {', '.join(VARIANTS)}")
     check_profile(profile)
     base = RunConfig(task=TASKS[task][1](), learner=learner_config(learner), profile=profile,
-                     rounds=DEFAULT_ROUNDS[task] if rounds is None else rounds)
+                     rounds=DEFAULT_ROUNDS.get(task, RunConfig.rounds) if rounds is None else rounds)  # plugin: 10
     base = cfgmod.apply_overrides(base, profile_overrides(profile, task, learner))
     base = cfgmod.apply_overrides(base, VARIANTS[variant])
     cfg = cfgmod.resolve(base, toml_path=toml_path, assignments=assignments)
@@ -134,9 +133,10 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
     with World(gui=gui, dt_s=cfg.control_dt_s, robot_model=cfg.robot_model) as world:
         scene = task.build(world, draws)
         try:
-            record = execute(world, reference, stiffness, q_nominal=np.asarray(Q_GRIPPER_DOWN), force_fn=oracle,
-                             on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=cfg.log_every,
-                             controller=cfg.controller, stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m)
+            record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
+                             force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies,
+                             log_every=cfg.log_every, controller=cfg.controller,
+                             stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m)
         except UnstableSimulationError as exc:
             if not label:
                 raise
@@ -147,11 +147,13 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
 
 def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray, k_max: float) -> FinalRecord:
     cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies, stiffness_max_n_per_m=k_max)
-    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, _body_extras(ex, "") | {"xi_ref": xi_ref})
+    extras = _body_extras(task, ex, "") | {"xi_ref": xi_ref}
+    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, extras)
 
 
-def _body_extras(ex: Execution, suffix: str) -> dict[str, np.ndarray]:
-    bodies = {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if not name.startswith("table")}
+def _body_extras(task, ex: Execution, suffix: str) -> dict[str, np.ndarray]:
+    """What a run stores of an execution besides its pose: the moving bodies' positions and the limits."""
+    bodies = {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if name not in task.static_bodies}
     return bodies | {f"limits{suffix}": ex.limits}
 
 
@@ -202,7 +204,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
             dw_k=update.dw_k, dw_p=update.dw_p, w_k=policy.w_k, w_p=policy.w_p,
             cost=task.cost(t_log, nc.pose, nc.stiffness, nc.bodies, stiffness_max_n_per_m=k_max), events=nc.events,
             draws=draws,
-            oracle_force_n=corr.force_n, extras=_body_extras(nc, "_nc") | _body_extras(corr, "_corr"),
+            oracle_force_n=corr.force_n, extras=_body_extras(task, nc, "_nc") | _body_extras(task, corr, "_corr"),
         ))
 
     draws = task.draw(rng)

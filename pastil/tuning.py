@@ -28,7 +28,8 @@ scores infinity (the worst). A candidate's score for a learner is the mean over 
 
 Outputs (``tune(..., out=DIR)``): ``DIR/tuning.csv``, one row per run (learner, candidate, task, seed, profile,
 every overridden setting, round-0, final and relative cost, failure); ``DIR/best.csv``, one row per (learner,
-selection); and the sensitivity figure (:func:`analysis.tuning.sensitivity`), drawn from ``tuning.csv`` alone.
+selection). The sensitivity figure (:func:`analysis.tuning.sensitivity`) is drawn from ``tuning.csv`` alone, by
+``pastil tune``: the tuning simulates and the analysis draws, so this module never imports the analysis.
 """
 
 from __future__ import annotations
@@ -147,13 +148,13 @@ def _check_seeds(seeds: Sequence[int]) -> None:
 
 def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = TUNING_SEEDS, *,
          profile: str = "default", assignments: Sequence[str] = (), rounds: int | None = None, workers: int = 1,
-         out: Path | None = None, figure: bool = True,
+         out: Path | None = None,
          progress: Callable[[int, int, dict], None] | None = None) -> pd.DataFrame:
     """Run every candidate of every learner on every task and seed under ``profile``; return one row per run.
 
     ``assignments`` (``KEY=VALUE``) and ``rounds`` change every run alike, e.g. for a smoke test; they may not
-    set a field a candidate sets. With ``out`` the table is written to ``<out>/tuning.csv``, the selections
-    (:func:`best`) to ``<out>/best.csv`` and, with ``figure``, the sensitivity figure beside them.
+    set a field a candidate sets. With ``out`` the table is written to ``<out>/tuning.csv`` and the selections
+    (:func:`best`) to ``<out>/best.csv``.
     ``workers`` > 1 runs in that many processes; 1 runs in this one.
     """
     learners, tasks, seeds = list(learners), list(tasks), list(seeds)
@@ -188,10 +189,6 @@ def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = T
         out.mkdir(parents=True, exist_ok=True)
         table.to_csv(out / "tuning.csv", index=False)
         best(table).to_csv(out / "best.csv")
-        if figure:
-            from analysis.tuning import sensitivity
-
-            sensitivity(out / "tuning.csv", out)
     return table
 
 

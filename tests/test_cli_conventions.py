@@ -15,6 +15,7 @@ import pytest
 import analysis.attribution
 import analysis.figures
 import analysis.tables
+import analysis.tuning
 from pastil import __version__
 from pastil.cli import main
 from pastil.dataset import write_run
@@ -94,6 +95,7 @@ def test_tune_hands_the_parsed_seeds_to_the_tuning(tmp_path, monkeypatch, capsys
     monkeypatch.setattr(pastil.tuning, "tune", tune)
     best = pd.DataFrame({"score": [0.5]}, index=pd.Index(["pastil"], name="learner"))
     monkeypatch.setattr(pastil.tuning, "best", lambda table: best)
+    monkeypatch.setattr(analysis.tuning, "sensitivity", lambda csv, out: [])
     assert main(["tune", "--seeds", "1000-1001,1005", "--out", str(tmp_path)]) == 0
     assert seen["seeds"] == [1000, 1001, 1005]
     captured = capsys.readouterr()

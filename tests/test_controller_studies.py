@@ -4,6 +4,7 @@ import h5py
 import numpy as np
 import pytest
 
+from analysis.figures import study_figures
 from pastil.cli import main
 from pastil.episode import execute
 from pastil.sim import panda
@@ -19,17 +20,18 @@ def arrays(path):
 def test_two_runs_of_a_study_give_bit_identical_arrays(tmp_path):
     first = impulse.run(tmp_path / "a", n_steps=1800)
     second = impulse.run(tmp_path / "b", n_steps=1800)
-    a, b = arrays(first[0]), arrays(second[0])
+    a, b = arrays(first), arrays(second)
     assert set(a) == set(b) and "difference" in a
     for name in a:
         np.testing.assert_array_equal(a[name], b[name])
     assert np.abs(a["difference"][:, 0]).max() > 0.01  # the impulse did move the arm
-    assert all(p.exists() for p in first)
+    figures = study_figures(first, tmp_path / "figures")
+    assert figures and all(p.exists() for p in figures)
 
 
 def test_interaction_forces_file_holds_one_entry_per_trial(tmp_path):
-    paths = interaction_forces.run(tmp_path, forces_n=[5.0, 20.0], stiffness_n_per_m=[500.0], hold_s=1.5)
-    d = arrays(paths[0])
+    path = interaction_forces.run(tmp_path, forces_n=[5.0, 20.0], stiffness_n_per_m=[500.0], hold_s=1.5)
+    d = arrays(path)
     assert d["force_n"].shape == d["stiffness_n_per_m"].shape == d["pose"].shape == d["max_deviation_m"].shape == (4,)
     # A slowly rising push on a critically damped spring barely overshoots F/K.
     np.testing.assert_allclose(d["max_deviation_m"], d["force_n"] / d["stiffness_n_per_m"], rtol=0.1)

@@ -1,5 +1,7 @@
-"""The analysis reads run and study files through :mod:`pastil.dataset` only: no module under ``analysis/`` opens
-an HDF5 file itself or knows how a run lies in one (docs/dataset.md; the map of the layers)."""
+"""The layers only point down (the map of the layers). The analysis reads run and study files through
+:mod:`pastil.dataset` only: no module under ``analysis/`` opens an HDF5 file itself or knows how a run lies in one
+(docs/dataset.md). And the package simulates and writes files, but never draws: no module under ``pastil/`` imports
+the analysis, except the command line and the main job, which draw the figures of what they made."""
 
 from __future__ import annotations
 
@@ -10,8 +12,15 @@ from pathlib import Path
 import pytest
 
 import analysis
+import pastil
 
 ANALYSIS = Path(analysis.__file__).resolve().parent
+PASTIL = Path(pastil.__file__).resolve().parent
+#: The modules of ``pastil/`` that may import the analysis: the command line and ``pastil reproduce`` draw the
+#: figures of the files the studies, the tuning and the sweep wrote.
+MAY_DRAW = {"cli.py", "reproduce.py"}
+#: Functions that import a module named by their first argument.
+IMPORTERS = {"import_module", "__import__"}
 #: What hands out an open HDF5 file (h5py itself, and pastil's checked openers).
 OPENERS = {"open_run", "open_checked", "atomic_h5"}
 #: What only an h5py object has: its attributes, and its string view.
@@ -81,3 +90,55 @@ def test_the_check_lets_records_and_arrays_be_indexed():
               "x = d['t_s'][d['force_n'] > 0]\nbodies = {k[:-4]: v for k, v in rnd.extras.items()}\n"
               "rows = df[df.label == 'final']")
     assert layout_violations(source) == []
+
+
+def analysis_imports(source: str) -> list[str]:
+    """Where ``source`` imports the ``analysis`` package, one ``line N: imports NAME`` per place; empty when it
+    does not. Imports inside functions count, and so does ``importlib.import_module("analysis...")``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            names = [node.module or ""]
+        elif isinstance(node, ast.Call) and node.args:
+            called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+            arg = node.args[0]
+            if isinstance(arg, ast.JoinedStr) and arg.values:  # f"analysis.{name}": its constant start names it
+                arg = arg.values[0]
+            if called in IMPORTERS and isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                names = [arg.value]
+        found += [f"line {node.lineno}: imports {name}" for name in names if name.split(".")[0] == "analysis"]
+    return found
+
+
+@pytest.mark.parametrize("path", [p for p in sorted(PASTIL.rglob("*.py"))
+                                  if str(p.relative_to(PASTIL)) not in MAY_DRAW],
+                         ids=lambda p: str(p.relative_to(PASTIL)))
+def test_the_package_never_imports_the_analysis(path):
+    assert analysis_imports(path.read_text()) == [], f"pastil/{path.relative_to(PASTIL)}"
+
+
+def test_the_modules_that_may_draw_exist():
+    assert all((PASTIL / name).is_file() for name in MAY_DRAW)
+
+
+@pytest.mark.parametrize("source", [
+    "import analysis",
+    "import analysis.figures as figures",
+    "from analysis.figures import study_figures",
+    "from analysis import style",
+    "def run(path):\n    from analysis.figures import study_figures\n    return study_figures(path, path.parent)",
+    "import importlib\nimportlib.import_module('analysis.tuning')",
+    "importlib.import_module(f'analysis.{module}')",
+    "__import__('analysis')",
+])
+def test_the_check_finds_each_way_of_importing_the_analysis(source):
+    assert analysis_imports(source)
+
+
+def test_the_check_lets_the_package_name_the_analysis():
+    source = ('"""Drawn by :func:`analysis.figures.study_figures`."""\nimport analysis_tools\n'
+              "from pastil.dataset import read_study\nfrom . import analysis\nname = 'analysis.figures'")
+    assert analysis_imports(source) == []

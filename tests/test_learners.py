@@ -1,11 +1,13 @@
-"""The four learners: one conformance test for all, then each learner's own behaviour on hand-computed cases."""
+"""The four learners: the conformance checker for all (and on a learner that fails it), then each learner's own
+behaviour on hand-computed cases."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from pastil.learning import LEARNERS, SEGMENT_NAMES, Segment, learner_config, make_learner
+from pastil.checks import CheckError, check_learner
+from pastil.learning import LEARNERS, SEGMENT_NAMES, Segment, Update, learner_config, make_learner
 from pastil.policy import Policy, PolicyConfig, circle_arc
 
 
@@ -27,25 +29,44 @@ def _triple(setup, shift_m):
 
 
 @pytest.mark.parametrize("name", list(LEARNERS))
-def test_conformance_shapes_determinism_no_mutation(name, setup):
+def test_every_registered_learner_passes_the_checker(name, setup):
+    check_learner(name)
     t, ref, nc, corr, policy = _triple(setup, 0.012)
-    inputs = [a.copy() for a in (ref, nc, corr)]
-    w_p = policy.w_p.copy()
-    a, b = make_learner(name), make_learner(name)
-    for _ in range(2):
-        ua, ub = a.update(t, ref, nc, corr, policy), b.update(t, ref, nc, corr, policy)
-    for field in ("dK", "dP", "segment", "prev_segment", "dw_k", "dw_p"):
-        np.testing.assert_array_equal(getattr(ua, field), getattr(ub, field))
-    assert ua.dK.shape == ua.dP.shape == ua.segment.shape == ua.prev_segment.shape == (t.size, 6)
-    assert ua.segment.dtype == ua.prev_segment.dtype == np.int8
-    assert ua.dw_k.shape == policy.w_k.shape and ua.dw_p.shape == policy.w_p.shape
-    assert all(isinstance(v, np.ndarray) for v in a.state().values())
-    new = policy.updated(ua)
-    assert new is not policy
-    np.testing.assert_array_equal(policy.w_p, w_p)
-    for got, want in zip((ref, nc, corr), inputs):
-        np.testing.assert_array_equal(got, want)
-    assert SEGMENT_NAMES[int(ua.segment[0, 0])] == "Towards"
+    u = make_learner(name).update(t, ref, nc, corr, policy)
+    assert SEGMENT_NAMES[int(u.segment[0, 0])] == "Towards"
+    assert policy.updated(u) is not policy
+
+
+class _Careless:
+    """A learner that breaks the contract four ways: random, the wrong shapes, it edits xi_nc, it accepts NaN."""
+
+    def __init__(self):
+        self.rng = np.random.default_rng()
+
+    def update(self, t_s, xi_ref, xi_nc, xi_corr, policy):
+        xi_nc[0, 0] += 1e-3
+        dK = self.rng.normal(size=(t_s.size, 6))
+        segment = np.zeros((t_s.size, 6), np.int64)
+        return Update(dK=dK, dP=dK[:, :3], segment=segment, prev_segment=segment, dw_k=policy.w_k.copy(),
+                      dw_p=policy.w_p.copy())
+
+    def state(self):
+        return {"history": [1, 2]}
+
+
+def test_the_learner_checker_lists_every_failure_one_per_line():
+    with pytest.raises(CheckError) as caught:
+        check_learner(_Careless)
+    lines = caught.value.failures
+    assert str(caught.value).splitlines()[0] == f"learner _Careless fails {len(lines)} check(s):"
+    for expected in ("round 0: dP has shape (521, 3), expected (521, 6)", "round 0: segment is int64, expected int8",
+                     "round 0: a second fresh learner's update differs in dK", "state() is not a dict",
+                     "update changed its arguments", "a round with a NaN in xi_nc was accepted"):
+        assert any(line.startswith(expected) for line in lines), (expected, lines)
+    with pytest.raises(CheckError, match="update or state.. on valid rounds raised: AttributeError"):
+        check_learner(object)
+    with pytest.raises(ValueError, match="unknown learner 'coach'"):
+        check_learner("coach")
 
 
 def test_registry_refuses_unknown_names_and_fields():

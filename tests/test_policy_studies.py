@@ -6,6 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
+from analysis.figures import study_figures
 from pastil import cli
 from pastil.learning.ha_pastil import HaPastilConfig
 from pastil.studies import dmp_increments, rules
@@ -16,7 +17,8 @@ RULE_FIGURES = ["fig_3_3", "fig_3_4", "fig_3_5", "fig_3_6", "fig_3_7", "fig_D_1"
 @pytest.fixture(scope="module")
 def outputs(tmp_path_factory):
     out = tmp_path_factory.mktemp("studies")
-    return out, dmp_increments.run(out, seed=0, gui=False, force=False) + rules.run(out, seed=0, gui=False, force=False)
+    files = [study.run(out, seed=0, gui=False, force=False) for study in (dmp_increments, rules)]
+    return out, files + [p for path in files for p in study_figures(path, out / "figures")]
 
 
 def test_files_are_stamped_complete_and_figures_written(outputs):

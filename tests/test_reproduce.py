@@ -20,9 +20,9 @@ from scipy import stats
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
 from pastil.cli import main
+from pastil.dataset import study_name
 from pastil.provenance import remove_stale_partials
 from pastil.reproduce import reproduce
-from pastil.studies import study_name
 
 
 def _span(prefix, first, last):

@@ -1,18 +1,18 @@
-"""Conformance of every registered task: determinism, finite costs in range, human-level oracle, torque limits.
+"""Conformance of every registered task through the checker (determinism, finite costs in range, the oracle's
+saturation, torque limits, events), the checker on a task that fails it, and each task's own behaviour.
 
 Episodes are shortened (the scene, oracle and cost code paths are the same as for 5.2 s) so the whole file stays
 within seconds: Lift to 1.5 s, Push and Reuse to 2.5 s (their time cost needs more than its t_min of 2 s).
 """
 
-import dataclasses
-
 import numpy as np
 import pytest
 
+from pastil.checks import CheckError, check_task
 from pastil.policy import Policy, PolicyConfig
 from pastil.run import RunConfig, execute_task
-from pastil.sim import panda
 from pastil.tasks import TASKS, make_task
+from pastil.tasks.push import PushTask
 
 DURATION_S = {"lift": 1.5, "push": 2.5, "reuse": 2.5}
 DT_S = 0.001
@@ -20,71 +20,54 @@ DT_S = 0.001
 RUN_CFG = RunConfig(task=None, learner=None, control_dt_s=DT_S)
 
 
-def _episodes(name: str, seed: int):
-    task = make_task(name, dataclasses.replace(TASKS[name][1](), duration_s=DURATION_S[name]))
-    t_demo, demo = task.demonstration()
-    policy = Policy.from_demonstration(t_demo, demo, config=PolicyConfig(initial_stiffness_n_per_m=200.0))
-    t_ctrl = np.arange(int(round(DURATION_S[name] / DT_S))) * DT_S
-    draws = task.draw(np.random.default_rng(seed))
-    ref, k = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
-    return task, [execute_task(task, ref, k, draws, oracle, RUN_CFG)
-                  for oracle in (None, task.oracle(0))]
-
-
 @pytest.fixture(scope="module", params=sorted(TASKS))
-def task_episodes(request):
-    return request.param, _episodes(request.param, seed=7)
+def checked(request):
+    """Each task's round as the checker simulated it (the check itself runs here, once per task)."""
+    return check_task(request.param, seed=7, duration_s=DURATION_S[request.param])
 
 
-def test_same_seed_gives_bit_identical_episodes(task_episodes):
-    name, (task, first) = task_episodes
-    _, again = _episodes(name, seed=7)
-    for a, b in zip(first, again):
-        np.testing.assert_array_equal(a.pose, b.pose)
-        np.testing.assert_array_equal(a.force_n, b.force_n)
-        for body in a.bodies:
-            np.testing.assert_array_equal(a.bodies[body], b.bodies[body])
-        assert a.events == b.events
+def test_every_registered_task_passes_the_checker(checked):
+    assert checked.task.config.duration_s == DURATION_S[checked.task.name]
+    assert checked.nc.pose.shape == (int(DURATION_S[checked.task.name] * 100), 6)
 
 
-def test_costs_are_finite_and_within_their_ranges(task_episodes):
-    name, (task, episodes) = task_episodes
-    t_log = np.arange(episodes[0].pose.shape[0]) * DT_S * 10
-    for ex in episodes:
-        cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies)
-        assert set(task.cost_ranges) <= set(cost)
-        for key, (lo, hi) in task.cost_ranges.items():
-            assert np.isfinite(cost[key]) and lo <= cost[key] <= hi, (key, cost[key])
+def test_reuse_and_push_start_beside_their_cubes_without_touching(checked):
+    if checked.task.name == "lift":
+        pytest.skip("Lift carries its box from the start")
+    start = checked.task.config.start_ee_m
+    np.testing.assert_allclose(checked.nc.pose[0, :3], start, atol=2e-3)
+    assert not any(e == "contact_start" and t < 0.05 for e, t in checked.nc.events)
 
 
-def test_oracle_force_never_exceeds_its_saturation_and_corrects(task_episodes):
-    name, (task, (nc, corr)) = task_episodes
-    limit = task.config.oracle.max_force_n
-    assert np.all(np.linalg.norm(corr.force_n, axis=1) <= limit + 1e-9)
-    assert np.all(nc.force_n == 0.0)
-    assert np.abs(corr.force_n).max() > 1.0  # the oracle does correct
-    assert np.abs(corr.pose - nc.pose)[:, :3].max() > 1e-3
+class _Boastful(PushTask):
+    """Push with a cost range that is not one and an orientation that is not a rotation."""
+
+    cost_ranges = {**PushTask.cost_ranges, "c_t": (1.0, 0.0)}
+    nominal_orientation_xyzw = (0.0, 0.0, 0.0, 2.0)
 
 
-def test_events_are_time_ordered_and_inside_the_episode(task_episodes):
-    name, (task, episodes) = task_episodes
-    for ex in episodes:
-        times = [t for _, t in ex.events]
-        assert times == sorted(times) and all(0.0 <= t <= DURATION_S[name] for t in times)
+class _Stiff(PushTask):
+    """Push claiming a stiffness cost no episode keeps."""
+
+    cost_ranges = {**PushTask.cost_ranges, "c_s": (0.0, 1e-6)}
 
 
-def test_reuse_and_push_start_beside_their_cubes_without_touching():
-    for name, _cube in (("push", "cube"), ("reuse", "cube_right")):
-        task, (nc, _) = _episodes(name, seed=0)
-        start = task.config.start_ee_m
-        np.testing.assert_allclose(nc.pose[0, :3], start, atol=2e-3)
-        assert not any(e == "contact_start" and t < 0.05 for e, t in nc.events)
+def test_the_task_checker_lists_what_it_finds_before_simulating():
+    with pytest.raises(CheckError) as caught:
+        check_task(_Boastful())
+    assert caught.value.failures == (
+        "cost_ranges['c_t'] = (1.0, 0.0) is not a finite (low, high) with low <= high",
+        "nominal_orientation_xyzw (0.0, 0.0, 0.0, 2.0) is not a unit quaternion (x, y, z, w)",
+    )
+    with pytest.raises(CheckError, match="could not be built from its configuration: ValueError: duration_s"):
+        check_task("push", duration_s=1.0)
 
 
-def test_commanded_torques_stay_within_the_panda_limits(task_episodes):
-    name, (task, episodes) = task_episodes
-    for ex in episodes:
-        assert np.all(np.abs(ex.torque_nm) <= panda.TORQUE_LIMITS_NM + 1e-9)
+def test_the_task_checker_finds_a_cost_outside_its_range_in_a_simulated_round():
+    with pytest.raises(CheckError) as caught:
+        check_task(_Stiff())
+    assert [line.split(" = ")[0] for line in caught.value.failures] == ["xi_nc: cost c_s", "xi_corr: cost c_s"]
+    assert all(line.endswith("is outside [0.0, 1e-06]") for line in caught.value.failures)
 
 
 def test_push_mass_changes_once_when_the_cube_crosses_the_line():

@@ -154,7 +154,7 @@ def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatc
     monkeypatch.setattr(pastil.run, "resolve_config", resolve_config)
     monkeypatch.setattr(pastil.run, "run_experiment", run_experiment)
     table = tune(["pastil", "mean-var"], ["push"], [1000], profile="thesis", assignments=["task.duration_s=2.5"],
-                 rounds=1, out=tmp_path, figure=False)
+                 rounds=1, out=tmp_path)
     assert {p for p, _, _ in seen} == {"thesis"} and len(seen) == 15 + 6
     assert all(r == 1 and "task.duration_s=2.5" in a and any(x.startswith("learner.") for x in a) for _, r, a in seen)
     assert table.relative_final_cost.eq(0.25).all() and table.round0_cost.eq(2.0).all()
@@ -182,8 +182,10 @@ def test_cli_seeds_take_the_sweep_syntax_and_the_profile(monkeypatch, tmp_path):
 
     def fake_tune(learners, tasks, seeds, **kw):
         calls.update(seeds=seeds, **kw)
-        return pd.DataFrame([{"learner": "position-only", "candidate": 0, "task": "push", "seed": 1000,
-                              "profile": kw["profile"], "learner.beta": 0.5, "relative_final_cost": 0.5}])
+        table = pd.DataFrame([{"learner": "position-only", "candidate": 0, "task": "push", "seed": 1000,
+                               "profile": kw["profile"], "learner.beta": 0.5, "relative_final_cost": 0.5}])
+        table.to_csv(kw["out"] / "tuning.csv", index=False)  # as the tuning does; the command draws from it
+        return table
 
     monkeypatch.setattr(tuning, "tune", fake_tune)
     parser = cli.build_parser()
@@ -196,16 +198,20 @@ def test_sensitivity_figure_is_written_from_the_csv_alone(fake, tmp_path):
     from analysis.tuning import sensitivity
 
     fake(_rule_learners_disagree)
-    tune(["pastil", "ha-pastil", "position-only"], ["push", "lift"], [1000, 1001], out=tmp_path, figure=False)
+    tune(["pastil", "ha-pastil", "position-only"], ["push", "lift"], [1000, 1001], out=tmp_path)
+    assert {p.name for p in tmp_path.iterdir()} == {"tuning.csv", "best.csv"}  # the tuning draws nothing
     paths = sensitivity(tmp_path / "tuning.csv", tmp_path / "figures")
     assert [p.name for p in paths] == ["tuning_sensitivity.png", "tuning_sensitivity.pdf"]
     assert all(p.stat().st_size > 1000 for p in paths)
 
 
-def test_tune_draws_the_figure_beside_the_csv(fake, tmp_path):
+def test_the_tune_command_draws_the_figure_beside_the_csv(fake, tmp_path):
+    from pastil.cli import main
+
     fake(lambda learner, o, task, seed: np.inf if o["alpha_n_per_m2"] == 250.0 and task == "lift"
          else o["alpha_n_per_m2"] / 4000 + o["beta"])
-    tune(["pastil", "ha-pastil"], ["push", "lift"], [1000], out=tmp_path)
+    assert main(["tune", "--learners", "pastil,ha-pastil", "--tasks", "push,lift", "--seeds", "1000",
+                 "--out", str(tmp_path)]) == 0
     assert {p.name for p in tmp_path.iterdir()} >= {"tuning.csv", "best.csv", "tuning_sensitivity.png",
                                                    "tuning_sensitivity.pdf"}
 

@@ -1,4 +1,8 @@
-"""Learners by name, each with a frozen configuration dataclass that can be overridden field by field."""
+"""Learners by name, each with a frozen configuration dataclass that can be overridden field by field.
+
+Besides the package's own, a name may be a plugin's: an entry point of the group ``pastil.learners``
+(:mod:`pastil.plugins`).
+"""
 
 from __future__ import annotations
 
@@ -9,14 +13,15 @@ from pastil.learning.baselines import MeanVar, MeanVarConfig, PositionOnly, Posi
 from pastil.learning.ha_pastil import HaPastil, HaPastilConfig
 from pastil.learning.learners import Learner
 from pastil.learning.pastil import Pastil, PastilConfig
+from pastil.plugins import Registry
 
-#: Learner name -> (class, configuration class).
-LEARNERS: dict[str, tuple[type, type]] = {
+#: Learner name -> (class, configuration class): the package's four, then the plugins' (``pastil.learners``).
+LEARNERS = Registry("learner", "pastil.learners", {
     "pastil": (Pastil, PastilConfig),
     "ha-pastil": (HaPastil, HaPastilConfig),
     "position-only": (PositionOnly, PositionOnlyConfig),
     "mean-var": (MeanVar, MeanVarConfig),
-}
+})
 
 
 def _entry(name: str) -> tuple[type, type]:

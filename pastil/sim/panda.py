@@ -23,5 +23,7 @@ FINGER_FORCE_N = 20.0
 
 #: A configuration near the tasks' workspace with the gripper pointing down (EE near [0.48, 0, 0.41] m).
 HOME_Q7 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
-#: The nominal orientation the tasks hold, xyzw: gripper z-axis pointing down (a half turn about world x).
+#: The gripper pointing straight down, xyzw: its z-axis along world -Z (a half turn about world x). The Appendix-B
+#: and C studies hold it; each task turns and tilts it into its own nominal orientation
+#: (``nominal_orientation_xyzw`` of :class:`pastil.tasks.base.Task`).
 GRIPPER_DOWN_XYZW = np.array([1.0, 0.0, 0.0, 0.0])

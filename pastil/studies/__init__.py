@@ -1,8 +1,10 @@
-"""The thesis's appendix studies, each a module with ``run(out_dir, *, seed, gui, force) -> list[Path]``.
+"""The thesis's appendix studies, each a module with ``run(out_dir, *, seed, gui, force) -> Path``.
 
-Each study simulates (or computes), writes one HDF5 file ``<out_dir>/<name>.h5`` and then draws its figures from
-that file alone through the matching ``analysis`` module. Modules are imported only when their study runs, so the
-command line starts fast and a study's dependencies stay its own.
+Each study simulates (or computes) and writes one HDF5 file ``<out_dir>/<name>.h5`` through
+:func:`pastil.dataset.write_study`; it draws nothing. The figures are drawn from that file alone by
+:func:`analysis.figures.study_figures`, which the command line and ``pastil reproduce`` call, so the layers only
+point down. Modules are imported only when their study runs, so the command line starts fast and a study's
+dependencies stay its own.
 """
 
 from __future__ import annotations
@@ -25,28 +27,10 @@ STUDIES: dict[str, tuple[str, str]] = {
 }
 
 
-def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
-    """Run the study called ``name``; return the files it wrote (HDF5 first, then figures)."""
+def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
+    """Run the study called ``name``; return the file it wrote, ``<out_dir>/<name>.h5``."""
     if name not in STUDIES:
         raise ValueError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
     module = importlib.import_module(STUDIES[name][0])
     return module.run(Path(out_dir), seed=seed, gui=gui, force=force)
 
-
-def study_name(path: Path) -> str:
-    """The name of the study a complete pastil study file holds.
-
-    Any schema version is accepted here: each study's figure functions refuse the versions they cannot read.
-
-    Raises
-    ------
-    pastil.errors.DataFileError
-        ``path`` is missing, partial, corrupt, foreign or not a study file (one line naming why).
-    """
-    import json
-    import sys
-
-    from pastil.provenance import open_checked
-
-    with open_checked(path, kind="study", max_schema_version=sys.maxsize) as f:
-        return str(json.loads(f.attrs["config"])["study"])

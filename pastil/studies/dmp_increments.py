@@ -8,8 +8,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from pastil.dataset import write_study
 from pastil.policy import Policy, PolicyConfig, circle_arc
-from pastil.provenance import atomic_h5, stamp
 
 SCHEMA_VERSION = 1
 #: The intended update: a Gaussian bump of 2 cm at mid-motion, 0.4 s wide, on x, y and z.
@@ -55,21 +55,13 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
-    """Write ``<out_dir>/dmp-increments.h5`` and Figs. A.1-A.5; return the paths (the study draws no randomness)."""
-    from analysis.figures import study_figures
-
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
+    """Write ``<out_dir>/dmp-increments.h5``, one group per case (drawn as Figs. A.1-A.5); return its path (the
+    study draws no randomness)."""
     path = Path(out_dir) / "dmp-increments.h5"
     config = {
         "study": "dmp-increments", "seed": seed, "rate_hz": RATE_HZ,
         "bump": {"height_m": BUMP_M, "centre_s": BUMP_CENTRE_S, "width_s": BUMP_WIDTH_S},
         "policy": dataclasses.asdict(PolicyConfig()),
     }
-    data = compute()
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
-        for group, arrays in data.items():
-            g = f.create_group(group)
-            for name, value in arrays.items():
-                g.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    return write_study(path, config, compute(), schema_version=SCHEMA_VERSION, force=force)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pastil.dataset import write_study
 from pastil.episode import ControllerConfig
-from pastil.provenance import atomic_h5, stamp
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 
 SCHEMA_VERSION = 1
@@ -41,17 +41,11 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarr
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
-    """Write ``<out_dir>/impulse.h5`` and Fig. B.2; return the paths."""
-    from analysis.figures import study_figures
-
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> Path:
+    """Write ``<out_dir>/impulse.h5`` (drawn as Fig. B.2); return its path."""
     data = simulate(n_steps=n_steps, gui=gui)
     path = Path(out_dir) / "impulse.h5"
     config = {"study": "impulse", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
               "force_n": FORCE_N.tolist(), "start_s": START_S, "duration_s": DURATION_S,
               "joint_speed_ratio_limit": LIMITS.max_joint_speed_ratio}
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
-        for name, value in data.items():
-            f.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

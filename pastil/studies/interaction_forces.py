@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pastil.dataset import write_study
 from pastil.episode import ControllerConfig, execute
 from pastil.errors import UnstableSimulationError
-from pastil.provenance import atomic_h5, stamp
 from pastil.sim import panda
 from pastil.studies.repeatability import start_world
 
@@ -62,10 +62,9 @@ def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POS
 
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, dense: bool = False,
-        hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> list[Path]:
-    """Write ``<out_dir>/interaction-forces.h5`` and Figs. C.3-C.4; return the paths (``dense``: a finer grid)."""
-    from analysis.figures import study_figures
-
+        hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> Path:
+    """Write ``<out_dir>/interaction-forces.h5`` (drawn as Figs. C.3-C.4); return its path (``dense``: a finer
+    grid)."""
     if forces_n is None:
         forces_n = DENSE_FORCES_N if dense else FORCES_N
     if stiffness_n_per_m is None:
@@ -75,8 +74,4 @@ def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
     config = {"study": "interaction-forces", "seed": seed, "hold_s": hold_s, "rise_s": RISE_S,
               "forces_n": list(map(float, forces_n)), "stiffness_n_per_m": list(map(float, stiffness_n_per_m)),
               "poses_m": POSES_M.tolist(), "push_direction": [0, 0, -1]}
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
-        for name, value in data.items():
-            f.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pastil.provenance import atomic_h5, stamp
+from pastil.dataset import write_study
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 from pastil.tasks.oracles import PDGains, PointOracle
 
@@ -34,18 +34,12 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle =
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> list[Path]:
-    """Write ``<out_dir>/oracle.h5`` and Fig. B.3; return the paths."""
-    from analysis.figures import study_figures
-
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> Path:
+    """Write ``<out_dir>/oracle.h5`` (drawn as Fig. B.3); return its path."""
     oracle = ORACLE
     data = simulate(n_steps=n_steps, gui=gui, oracle=oracle)
     path = Path(out_dir) / "oracle.h5"
     config = {"study": "oracle", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
               "oracle": {"target_m": list(oracle.target_m), "kp_n_per_m": oracle.gains.stiffness_n_per_m,
                          "kd_ns_per_m": oracle.gains.damping_n_s_per_m, "max_force_n": oracle.gains.max_force_n}}
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
-        for name, value in data.items():
-            f.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

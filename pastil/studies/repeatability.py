@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pastil.dataset import write_study
 from pastil.episode import execute
-from pastil.provenance import atomic_h5, stamp
 from pastil.sim import panda
 from pastil.sim.world import World
 
@@ -87,17 +87,11 @@ def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: boo
 
 
 def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
-        repetitions: int = REPETITIONS, n_steps: int = N_STEPS) -> list[Path]:
+        repetitions: int = REPETITIONS, n_steps: int = N_STEPS) -> Path:
     """Write ``<out_dir>/repeatability.h5`` (datasets t_s, reference, pose (R, N, 6), variance (N, 6),
-    rebuilt_max_abs_difference (6,)) and Fig. B.1; return the paths."""
-    from analysis.figures import study_figures
-
+    rebuilt_max_abs_difference (6,)), drawn as Fig. B.1; return its path."""
     data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui)
     path = Path(out_dir) / "repeatability.h5"
     config = {"study": "repeatability", "seed": seed, "repetitions": repetitions, "n_steps": n_steps,
               "stiffness_n_per_m": STIFFNESS_N_PER_M, "start_m": START_M.tolist()}
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=config)
-        for name, value in data.items():
-            f.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from pastil.dataset import write_study
 from pastil.learning.ha_pastil import HaPastilConfig
 from pastil.learning.rules import HA_PASTIL_TABLE, PASTIL_TABLE, Rates, apply_table
 from pastil.learning.segmentation import SEGMENT_NAMES, Segment, errors_from, segment
-from pastil.provenance import atomic_h5, stamp
 
 SCHEMA_VERSION = 1
 #: One DOF with the reference at 0 and the execution 2 cm below it; corrections swept from -6 to +6 cm.
@@ -61,17 +61,12 @@ def examples(config: HaPastilConfig) -> dict[str, np.ndarray]:
     return {"example_t": t, "example_ref": ref, "example_nc": nc, "example_corr": corr, "example_segment": seg}
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
-    """Write ``<out_dir>/rules.h5`` and Figs. 3.3-3.7, D.1-D.3; return the paths (no randomness involved)."""
-    from analysis.figures import study_figures
-
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
+    """Write ``<out_dir>/rules.h5`` (drawn as Figs. 3.3-3.7, D.1-D.3); return its path (no randomness
+    involved)."""
     config = HaPastilConfig()
     path = Path(out_dir) / "rules.h5"
     meta = {"study": "rules", "seed": seed, "offset_m": OFFSET_M, "learner": dataclasses.asdict(config),
             "segment_names": {str(k): v for k, v in SEGMENT_NAMES.items()}}
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION, config=meta)
-        for part in (dependency(config), segmentation_map(config), examples(config)):
-            for name, value in part.items():
-                f.create_dataset(name, data=value)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+    arrays = dependency(config) | segmentation_map(config) | examples(config)
+    return write_study(path, meta, arrays, schema_version=SCHEMA_VERSION, force=force)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pastil.provenance import atomic_h5, stamp
+from pastil.dataset import write_study
 from pastil.sim.world import World
 from pastil.tasks import make_task
 
@@ -36,15 +36,8 @@ def render_all(width: int = 640, height: int = 480, seed: int = 0) -> dict[str, 
     return images
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> list[Path]:
-    """Write ``<out_dir>/scenes.h5`` and the four figures; return the paths."""
-    from analysis.figures import study_figures
-
-    images = render_all(seed=seed)
-    path = Path(out_dir) / "scenes.h5"
-    with atomic_h5(path, force=force) as f:
-        stamp(f, kind="study", schema_version=SCHEMA_VERSION,
-              config={"study": "scenes", "seed": seed, "views": {k: list(map(str, v)) for k, v in VIEWS.items()}})
-        for name, image in images.items():
-            f.create_dataset(name, data=image, compression="gzip", shuffle=True)
-    return [path, *study_figures(path, Path(out_dir) / "figures")]
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
+    """Write ``<out_dir>/scenes.h5`` (drawn as the four figures); return its path."""
+    config = {"study": "scenes", "seed": seed, "views": {k: list(map(str, v)) for k, v in VIEWS.items()}}
+    return write_study(Path(out_dir) / "scenes.h5", config, render_all(seed=seed), schema_version=SCHEMA_VERSION,
+                       force=force, compress=True)

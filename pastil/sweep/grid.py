@@ -93,7 +93,7 @@ class Block:
     """
 
     tasks: tuple[str, ...]
-    learners: tuple[str, ...] = tuple(LEARNERS)
+    learners: tuple[str, ...] = LEARNERS.builtin
     variants: tuple[str, ...] = ("default",)
     seeds: tuple[int, ...] = (0,)
     rounds: int | None = None

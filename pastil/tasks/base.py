@@ -13,6 +13,7 @@ import numpy as np
 
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
+from pastil.sim import panda
 from pastil.sim.rotations import quat_from_rotvec, quat_multiply
 
 #: A correction force on the end effector: (t_s, position_m (3,), velocity_m_per_s (3,)) -> force_n (3,).
@@ -23,11 +24,12 @@ Oracle = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 #: tilted 0.4 rad forward, every start and end pose of the three tasks is reached exactly.
 GRIPPER_TILT_RAD = 0.4
 
-#: Orientation every task holds (xyzw): the gripper pointing down and tilted forward by ``GRIPPER_TILT_RAD``,
-#: fingers opening along world X, so the hand's narrow side faces the boxes it pushes along Y:
-#: Ry(-tilt) Rz(pi/2) Rx(pi).
+#: Orientation the thesis's tasks hold (xyzw): the gripper pointing down (:data:`pastil.sim.panda.GRIPPER_DOWN_XYZW`,
+#: Rx(pi)), turned a quarter about Z so its fingers open along world X and the hand's narrow side faces the boxes
+#: it pushes along Y, and tilted forward by ``GRIPPER_TILT_RAD``: Ry(-tilt) Rz(pi/2) Rx(pi). The quarter turn is
+#: written with sqrt(0.5) for both of its components, as the orientation has always been computed.
 Q_GRIPPER_DOWN = tuple(quat_multiply(quat_from_rotvec([0.0, -GRIPPER_TILT_RAD, 0.0]),
-                                     [np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0]))
+                                     quat_multiply([0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)], panda.GRIPPER_DOWN_XYZW)))
 
 
 #: A ready posture of the Panda (rad) that seeds the inverse kinematics of every start configuration.
@@ -48,7 +50,8 @@ class Scene:
     Attributes
     ----------
     bodies : dict of str to int
-        Body ids whose positions the episode logs (name -> id).
+        Body ids whose positions the episode tracks (name -> id); a run stores those not among the task's
+        ``static_bodies``.
     watchers : list of callable
         Each ``watcher(k, t_s, world, events)`` is called after every control step, in order.
     events : list of (str, float)
@@ -105,6 +108,12 @@ class Task(Protocol):
     config: Any
     #: The cost components that ``config.cost_weights`` weigh, in its order (:func:`named_weights`).
     weight_names: tuple[str, ...]
+    #: Inclusive range of each cost component, by name; the conformance test checks them.
+    cost_ranges: dict[str, tuple[float, float]]
+    #: The orientation the gripper holds through every execution (xyzw): the controller's nominal orientation.
+    nominal_orientation_xyzw: tuple[float, float, float, float]
+    #: Names in the scene's ``bodies`` that never move (a table): tracked, but not stored with the run.
+    static_bodies: tuple[str, ...]
 
     def demonstration(self, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
         """The initial demonstration: times (T,) from 0 at ``rate_hz`` and poses (T, 6)."""

@@ -61,6 +61,8 @@ class LiftTask:
     name = "lift"
     weight_names = ("c_mse", "c_maxz", "c_s")
     cost_ranges = {"c_mse": (0.0, 10.0), "c_maxz": (0.0, 2.0), "c_s": (0.0, 1.0), "total": (0.0, 5.0)}
+    nominal_orientation_xyzw = Q_GRIPPER_DOWN
+    static_bodies = ()
 
     def __init__(self, config: LiftConfig | None = None):
         self.config = config or LiftConfig()
@@ -82,7 +84,7 @@ class LiftTask:
     def build(self, world, draws: dict[str, float]) -> Scene:
         c = self.config
         start = self.demonstration()[1][0, :3]
-        place_end_effector(world, start, Q_GRIPPER_DOWN)
+        place_end_effector(world, start, self.nominal_orientation_xyzw)
         # Hung just below the fingertips so it never overlaps the fingers the constraint welds it to.
         below = start - np.array([0.0, 0.0, c.box_half_m + 0.01])
         box = world.add_box((c.box_half_m,) * 3, below, mass_kg=c.box_mass_kg, rgba=(0.2, 0.4, 0.8, 1.0))

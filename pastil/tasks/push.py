@@ -67,6 +67,8 @@ class PushTask:
     cube_half_m = CUBE_HALF_M
     #: Inclusive ranges of each cost component; the conformance test checks them.
     cost_ranges = {"c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.0), "total": (0.0, 2.0)}
+    nominal_orientation_xyzw = Q_GRIPPER_DOWN
+    static_bodies = ("table",)
 
     def __init__(self, config: PushConfig | None = None):
         self.config = config or PushConfig()
@@ -84,7 +86,7 @@ class PushTask:
         table = world.add_box((0.3, 0.4, TABLE_TOP_Z_M / 2), (0.7, c.table_edge_y_m - 0.4, TABLE_TOP_Z_M / 2),
                               mass_kg=0.0, rgba=(0.6, 0.45, 0.3, 1.0), fixed=True)
         cube = world.add_box((CUBE_HALF_M,) * 3, c.cube_start_m, mass_kg=c.cube_mass_kg, rgba=(0.2, 0.7, 0.3, 1.0))
-        place_end_effector(world, c.start_ee_m, Q_GRIPPER_DOWN)
+        place_end_effector(world, c.start_ee_m, self.nominal_orientation_xyzw)
         crossed = MassChange(cube, draws["mass_kg"], lambda t_s, w: w.body_position(cube)[1] > c.mass_line_y_m)
         return Scene(bodies={"cube": cube, "table": table}, watchers=[ContactWatcher(cube), crossed])
 

@@ -69,6 +69,8 @@ class ReuseTask:
         "initial_c_y": (0.0, 2.0), "initial_c_t": (0.0, 1.0), "initial_penalty": (0.0, 0.5),
         "initial_total": (0.0, 2.5),
     }
+    nominal_orientation_xyzw = Q_GRIPPER_DOWN
+    static_bodies = ("table",)
 
     def __init__(self, config: ReuseConfig | None = None):
         self.config = config or ReuseConfig()
@@ -100,7 +102,7 @@ class ReuseTask:
         left = world.add_box((CUBE_HALF_M,) * 3, (c.cube_x_m + draws.get("left_dx_m", 0.0),
                                                   -c.cube_abs_y_m + draws.get("left_dy_m", 0.0), z),
                              mass_kg=c.cube_mass_kg, rgba=(0.8, 0.3, 0.2, 1.0))
-        place_end_effector(world, c.start_ee_m, Q_GRIPPER_DOWN)
+        place_end_effector(world, c.start_ee_m, self.nominal_orientation_xyzw)
         return Scene(bodies={"cube_right": right, "cube_left": left, "table": table},
                      watchers=[ContactWatcher(right), ContactWatcher(left)])
 
