@@ -92,9 +92,9 @@ THESIS_RATES: dict[str, dict[str, float]] = {
 }
 
 #: Each rule learner's separately tuned best where it differs from the shared one, per profile (``best.csv``,
-#: ``selection = separate``). Ours: PASTIL's own best is the shared (1000, 2).
+#: ``selection = separate``; docs/tuning/default and docs/tuning/thesis).
 SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
-    "default": {"ha-pastil": {"alpha_n_per_m2": 4000.0, "beta": 2.0}},
+    "default": {"pastil": {"alpha_n_per_m2": 500.0, "beta": 2.0}, "ha-pastil": {"alpha_n_per_m2": 2000.0, "beta": 2.0}},
     "thesis": {"pastil": {"alpha_n_per_m2": 25.0, "beta": 75.0}, "ha-pastil": {"alpha_n_per_m2": 200.0, "beta": 225.0}},
 }
 

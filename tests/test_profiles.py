@@ -65,7 +65,8 @@ def test_a_schema_1_file_still_opens_with_our_defaults_for_the_new_settings():
     run = read_run(SCHEMA_1)
     assert "controller" not in run.config and run.final is not None and len(run.rounds) == 1
     # it was made with HA-PASTIL's earlier, separately tuned alpha
-    assert changed_settings(run) == {"task.duration_s": 1.0, "learner.alpha_n_per_m2": 4000.0, "rounds": 1}
+    assert changed_settings(run) == {"task.duration_s": 1.0, "learner.alpha_n_per_m2": 4000.0, "learner.beta": 2.0,
+                                     "rounds": 1}
     assert "schema 1" in summary(SCHEMA_1)
 
 

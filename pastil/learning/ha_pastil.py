@@ -29,8 +29,8 @@ class HaPastilConfig:
 
     # shared with PASTIL (a comparison of the rule sets must not also compare rates): the candidate with the lowest
     # mean score of both (docs/reproduction-notes.md, 'Hyperparameters: one tuning procedure')
-    alpha_n_per_m2: float = 1000.0
-    beta: float = 2.0
+    alpha_n_per_m2: float = 250.0
+    beta: float = 1.0
     none_threshold_m: float = 0.005
     gamma_ratio: float = 0.5
     away_beyond_slope: float = 2.0
