@@ -51,10 +51,14 @@ def oracle_follows(ev):
         "largest excess with (m)": worst}
 
 
-def _deviations(ev):
+def _trials(ev):
+    """The interaction-force trials: force (N), stiffness (N/m), pose index, deviation (m), whether stable, and
+    each pose's largest stable deviation (the floor, m)."""
     a = ev.study("interaction-forces").arrays
     stable = ~a["unstable"].astype(bool)
-    return a, stable
+    pose, dev = a["pose"], a["max_deviation_m"]
+    floor = {p: float(np.nanmax(dev[stable & (pose == p)])) for p in np.unique(pose)}
+    return a["force_n"], a["stiffness_n_per_m"], pose, dev, stable, floor
 
 
 @appendix_c("interaction-floor", "C.2",
@@ -62,13 +66,11 @@ def _deviations(ev):
             "at 297 N, every stable trial with K in [50, 1500] N/m at both poses deviates >= 90 % of its pose's "
             "largest deviation (the floor)")
 def interaction_floor(ev):
-    a, stable = _deviations(ev)
-    f, k, pose, dev = a["force_n"], a["stiffness_n_per_m"], a["pose"], a["max_deviation_m"]
+    f, k, pose, dev, stable, floor = _trials(ev)
     trials = stable & np.isclose(f, HUMAN_MAX_FORCE_N) & (k >= 50.0) & (k <= 1500.0)
     if not trials.any():
         raise NotComputable("needs trials at 297 N with stiffness in [50, 1500] N/m")
-    floor = np.array([np.nanmax(dev[stable & (pose == p)]) for p in pose])
-    share = dev[trials] / floor[trials]
+    share = dev[trials] / np.array([floor[p] for p in pose[trials]])
     return bool(share.min() >= FLOOR_SHARE), {"lowest share of the floor deviation": float(share.min()),
                                               "trials": int(trials.sum()), "unstable trials": int((~stable).sum())}
 
@@ -78,9 +80,7 @@ def interaction_floor(ev):
             "median over the (force, stiffness) trials off the floor at both poses of deviation(pose 2) / "
             "deviation(pose 1) > 1.1")
 def interaction_second_pose(ev):
-    a, stable = _deviations(ev)
-    f, k, pose, dev = a["force_n"], a["stiffness_n_per_m"], a["pose"], a["max_deviation_m"]
-    floor = {p: np.nanmax(dev[stable & (pose == p)]) for p in (0, 1)}
+    f, k, pose, dev, stable, floor = _trials(ev)
     free = {p: {(fi, ki): d for fi, ki, d, s in zip(f[pose == p], k[pose == p], dev[pose == p], stable[pose == p])
                 if s and d < FLOOR_SHARE * floor[p]} for p in (0, 1)}
     pairs = sorted(set(free[0]) & set(free[1]))
