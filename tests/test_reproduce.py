@@ -182,8 +182,10 @@ def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, cap
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_the_rerun_cleans_up(tmp_path, sig):
     out = tmp_path / "out"
+    # Ctrl-C as on a terminal, even when the test session runs in the background with SIGINT ignored
     proc = subprocess.Popen([sys.executable, "-m", "pastil", "reproduce", "--out", str(out), "--workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     # the interaction-force study runs for about a minute: interrupt once the short studies are written
     while len(list((out / "studies").glob("*.h5"))) < 3 and time.monotonic() < deadline:

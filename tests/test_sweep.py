@@ -191,8 +191,15 @@ def test_dask_local_cluster_gives_bit_identical_files(reference, grid_file, tmp_
 # ------------------------------------------------------------------------------------------ kill and resume
 
 def _start(grid_file: Path, out: Path, err_path: Path) -> subprocess.Popen:
+    # Ctrl-C as on a terminal, even when the test session itself was started in the background (where a shell
+    # without job control starts it with SIGINT ignored, which its children inherit)
     return subprocess.Popen([sys.executable, "-m", "pastil", "sweep", "--grid", str(grid_file), "--workers", "1",
-                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=open(err_path, "w"))
+                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=open(err_path, "w"),
+                            preexec_fn=_default_sigint)
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for_files(proc: subprocess.Popen, out: Path, n: int) -> None:
