@@ -15,11 +15,10 @@ import numpy as np
 import pandas as pd
 
 from pastil import config as cfgmod
-from pastil.dataset import StudyData, costs_table, read_run, read_study, run_identity
+from pastil.dataset import StudyData, costs_table, read_run, read_study, read_task, run_identity
 from pastil.errors import DataFileError
 from pastil.policy import PolicyConfig
 from pastil.records import FinalRecord, RunRecord
-from pastil.tasks import TASKS, make_task
 from pastil.tasks.base import named_weights
 
 __all__ = ["NotComputable", "Evidence", "event_times"]
@@ -114,14 +113,13 @@ class Evidence:
             raise NotComputable(f"needs the final executions of {variant} {task} runs of {learner}")
         return out
 
-    @staticmethod
-    def task_of(run: RunRecord):
-        """The run's task, configured as it ran (through the task registry)."""
-        return make_task(run.task, cfgmod.from_dict(TASKS[run.task][1], run.config["task"]))
+    def task(self, task: str, learner: str, variant: str = "default"):
+        """The task of a cell's runs, configured as it ran (:func:`pastil.dataset.read_task` of its first file)."""
+        return read_task(self.files(task, learner, variant)[0])
 
-    def stiffness_weight(self, run: RunRecord) -> float:
-        """Share of c_s in the run's weighted total (eqs. 4.1/4.3): w_s / sum of the weights."""
-        weights = named_weights(self.task_of(run))
+    def stiffness_weight(self, task: str, learner: str, variant: str = "default") -> float:
+        """Share of c_s in a cell's weighted total (eqs. 4.1/4.3): w_s / sum of the weights."""
+        weights = named_weights(self.task(task, learner, variant))
         return weights["c_s"] / sum(weights.values())
 
     @staticmethod

@@ -50,7 +50,7 @@ def without_stiffness(ev: Evidence, task: str, learner: str, variant: str = "def
     """Each seed's ``label`` cost less its weighted c_s: the task's performance alone (Fig. H.7)."""
     total = ev.final(task, [learner], variant, label=label)[learner]
     c_s = ev.final(task, [learner], variant, "c_s", label=label)[learner]
-    weight = ev.stiffness_weight(ev.records(task, learner, variant)[0])
+    weight = ev.stiffness_weight(task, learner, variant)
     return total - weight * c_s
 
 

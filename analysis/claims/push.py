@@ -64,7 +64,7 @@ def push_costs_settle(ev):
 def push_mean_var_stiffness(ev):
     total = ev.final("push", ("ha-pastil", "mean-var")).mean()
     c_s = ev.final("push", ("ha-pastil", "mean-var"), component="c_s").mean()
-    weight = ev.stiffness_weight(ev.records("push", "mean-var")[0])
+    weight = ev.stiffness_weight("push", "mean-var")
     excess = total["mean-var"] - total["ha-pastil"]
     stiffness_part = weight * (c_s["mean-var"] - c_s["ha-pastil"])
     return bool(excess > 0 and stiffness_part > 0.5 * excess), {

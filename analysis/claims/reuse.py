@@ -13,7 +13,7 @@ claim = register("Policy Reuse Push (5.3)")
 
 def switch_round(ev, learner: str, variant: str = "default") -> int:
     """The first round corrected toward the mirrored objective (4.5.3)."""
-    return int(ev.task_of(ev.records("reuse", learner, variant)[0]).config.switch_after_rounds)
+    return int(ev.task("reuse", learner, variant).config.switch_after_rounds)
 
 
 def penalised(ev, learner: str, variant: str = "default"):
