@@ -7,13 +7,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from analysis import controller, dmp, geometry, learning, push_turn, rules, scenes
-from pastil.dataset import study_name
+from pastil.dataset import check_one_configuration, study_name
 
 
 def all_figures(paths, out_dir: Path) -> list[Path]:
     """Draw every figure these run files support into ``out_dir``; return the files written (with the Push-turn
-    analysis beyond the thesis's figures: :mod:`analysis.push_turn`, its figure and table)."""
+    analysis beyond the thesis's figures: :mod:`analysis.push_turn`, its figure and table).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        The files mix configurations or repeat a seed (:func:`pastil.dataset.check_one_configuration`): a figure's
+        mean over seeds is of one configuration.
+    """
     paths = [Path(p) for p in paths]
+    check_one_configuration(paths)
     return (geometry.all_figures(paths, out_dir) + learning.all_figures(paths, out_dir)
             + push_turn.fig_push_turn(paths, out_dir) + push_turn.write_turn_table(paths, out_dir))
 

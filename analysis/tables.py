@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from pastil.dataset import costs_table
+from pastil.dataset import check_one_configuration, costs_table
 
 REFERENCE = "ha-pastil"
 #: (task, cost component) -> table name: Table 5.3 is the Reuse task's final objective.
@@ -123,7 +123,15 @@ def _write(table: pd.DataFrame, out_dir: Path, name: str) -> list[Path]:
 
 
 def write_tables(paths, out_dir: Path) -> list[Path]:
-    """Write every table the runs support as ``<name>.csv`` and ``<name>.md``; return the paths."""
+    """Write every table the runs support as ``<name>.csv`` and ``<name>.md``; return the paths.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        The files mix configurations or repeat a seed (:func:`pastil.dataset.check_one_configuration`).
+    """
+    paths = list(paths)
+    check_one_configuration(paths)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     final = final_costs(paths)

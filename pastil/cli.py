@@ -137,7 +137,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_config(args: argparse.Namespace) -> int:
     from pastil.config import to_toml
-    from pastil.run import resolve_config
+    from pastil.run_config import resolve_config
 
     cfg = resolve_config(args.task, args.learner, args.variant, profile=args.profile, toml_path=args.config,
                          assignments=args.set, rounds=args.rounds)

@@ -34,6 +34,7 @@ from pastil.tasks import TASKS, Task, make_task
 
 __all__ = ["SCHEMA_VERSION", "KIND", "write_run", "read_run", "open_run", "run_identity", "read_time", "read_round",
            "read_final", "read_evaluations", "read_task", "costs_table", "rounds_table", "summary", "changed_settings",
+           "RunConfiguration", "read_configuration", "check_one_configuration",
            "StudyData", "read_study", "write_study", "study_name"]
 
 #: Version of the layout below; readers accept 1..SCHEMA_VERSION (see docs/dataset.md for the policy). Version 2:
@@ -675,22 +676,143 @@ def _seeds_text(seeds: list[int]) -> str:
     return ",".join(parts)
 
 
-def changed_settings(run: RunRecord) -> dict[str, Any]:
-    """The settings of a run (dotted keys) that differ from the default profile's configuration of its task,
-    learner and variant, with their values. A key missing from an older file has its default."""
-    from pastil import config as cfgmod
-    from pastil.run import resolve_config
+def changed_settings(run: RunRecord, profile: str = "default") -> dict[str, Any]:
+    """The settings of a run (dotted keys) that differ from ``profile``'s configuration of its task, learner and
+    variant, with their values. A key missing from an older file has its default."""
+    return _departures(run.task, run.learner, run.variant, run.config, profile)
 
-    default = cfgmod.to_dict(resolve_config(run.task, run.learner, run.variant))
 
-    def flat(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for k, v in d.items():
-            out |= flat(v, f"{prefix}{k}.") if isinstance(v, Mapping) else {f"{prefix}{k}": v}
-        return out
+@functools.lru_cache(maxsize=None)
+def _resolved_defaults(task: str, learner: str, variant: str, profile: str) -> tuple[tuple[str, Any], ...]:
+    from pastil.run_config import resolve_config  # imports this module's readers' users: pastil.tasks, learners
 
-    mine, ref = flat(run.config), flat(default)
-    return {k: mine[k] for k in ref if k in mine and mine[k] != ref[k] and k != "profile"}
+    return tuple(_flat(cfgmod.to_dict(resolve_config(task, learner, variant, profile=profile))).items())
+
+
+def _flat(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        out |= _flat(v, f"{prefix}{k}.") if isinstance(v, Mapping) else {f"{prefix}{k}": v}
+    return out
+
+
+def _departures(task: str, learner: str, variant: str, config: Mapping[str, Any], profile: str) -> dict[str, Any]:
+    mine = _flat(config)
+    return {k: mine[k] for k, v in _resolved_defaults(task, learner, variant, profile)
+            if k in mine and mine[k] != v and k != "profile"}
+
+
+@dataclass(frozen=True)
+class RunConfiguration:
+    """Which configuration a run file belongs to: its identity, its profile and what departs from that profile.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    task, learner, variant : str
+        Its cell.
+    seed : int
+        Its seed.
+    profile : str
+        The profile it was resolved under.
+    settings : dict
+        Dotted key -> value of every setting that differs from ``profile``'s configuration of its cell: what
+        ``--set``, ``--rounds``, a TOML file or an attribution factor changed.
+    """
+
+    path: str
+    task: str
+    learner: str
+    variant: str
+    seed: int
+    profile: str
+    settings: dict[str, Any]
+
+
+def read_configuration(path: str | os.PathLike) -> RunConfiguration:
+    """The configuration of one run file, from its attributes alone (no array is read).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        As :func:`open_run`.
+    """
+    with open_run(path) as f, _damaged(path):
+        a = f.attrs
+        task, learner, variant = str(a["task"]), str(a["learner"]), str(a["variant"])
+        config = json.loads(a["config"])
+        seed = int(a["seed"])
+    profile = str(config.get("profile", "default"))
+    try:
+        settings = _departures(task, learner, variant, config, profile)
+    except ValueError as exc:  # a plugin's task or learner that is not installed here
+        raise DataFileError(f"{path}: {exc}") from None
+    return RunConfiguration(str(path), task, learner, variant, seed, profile, settings)
+
+
+#: How far files must agree, from the widest scope to the narrowest: (scope, what groups the files, which settings
+#: must be equal within a group). A learner's own rates (``learner.*``) differ between learners by design (and
+#: between the attribution's rate configurations), a task's settings between tasks.
+_SCOPES = (
+    ("every task", lambda c: (), lambda key: not key.startswith(("learner.", "task."))),
+    ("one task", lambda c: (c.task,), lambda key: not key.startswith("learner.")),
+    ("one cell", lambda c: (c.task, c.learner, c.variant), lambda key: True),
+)
+
+
+def check_one_configuration(paths: Iterable[str | os.PathLike]) -> list[RunConfiguration]:
+    """Refuse run files that mix configurations or repeat a seed; what every table, figure and claim reads.
+
+    Files of one experiment share a profile and every setting their user chose. Within one cell (task, learner,
+    variant) every setting must agree; between learners of a task all but the learners' own rates
+    (``learner.*``); between tasks all but those and the tasks' own settings (``task.*``). Two files of one cell
+    and seed are a duplicate, never averaged.
+
+    Returns
+    -------
+    list of RunConfiguration
+        The files' configurations, in the order given.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        One line naming the duplicate seed's two files, or the settings that differ with an example file of each.
+    """
+    configurations = [read_configuration(p) for p in paths]
+    seen: dict[tuple[str, str, str, int], str] = {}
+    for c in configurations:
+        identity = (c.task, c.learner, c.variant, c.seed)
+        if identity in seen:
+            raise DataFileError(f"{seen[identity]} and {c.path} are both {'/'.join(identity[:3])} seed {c.seed}: "
+                                "one file per configuration and seed (pass one experiment's folder)")
+        seen[identity] = c.path
+    for scope, group_of, compared in _SCOPES:
+        groups: dict[tuple[str, ...], list[RunConfiguration]] = {}
+        for c in configurations:
+            groups.setdefault(group_of(c), []).append(c)
+        for members in groups.values():
+            first = members[0]
+            for other in members[1:]:
+                differing = _differing(first, other, compared)
+                if differing:
+                    keys = ", ".join(f"{k} {a} vs {b}" for k, a, b in differing[:3])
+                    raise DataFileError(
+                        f"run files of two configurations ({scope} must share its settings): {keys}"
+                        f"{', ...' if len(differing) > 3 else ''} ({first.path} vs {other.path}); draw each "
+                        "configuration from its own folder")
+    return configurations
+
+
+def _differing(a: RunConfiguration, b: RunConfiguration, compared) -> list[tuple[str, Any, Any]]:
+    """(key, value in a, value in b) of the compared settings, the profile first; an unchanged setting reads as
+    ``default``."""
+    out = [("profile", a.profile, b.profile)] if a.profile != b.profile else []
+    for key in sorted(k for k in a.settings.keys() | b.settings.keys() if compared(k)):
+        va, vb = a.settings.get(key, "default"), b.settings.get(key, "default")
+        if va != vb:
+            out.append((key, va, vb))
+    return out
 
 
 def _cost_text(cost: Mapping[str, float]) -> str:

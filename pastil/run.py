@@ -9,105 +9,24 @@ process.
 
 from __future__ import annotations
 
-import dataclasses
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 
 from pastil import config as cfgmod
 from pastil.dataset import write_run
-from pastil.episode import ControllerConfig, execute
+from pastil.episode import execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
-from pastil.learning import SEGMENT_NAMES, learner_config, make_learner
-from pastil.policy import Policy, PolicyConfig
-from pastil.profiles import check_profile, profile_overrides
+from pastil.learning import SEGMENT_NAMES, make_learner
+from pastil.policy import Policy
 from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.run_config import RunConfig, resolve_config
 from pastil.sim.world import World
-from pastil.tasks import TASKS, make_task
-from pastil.variants import DEFAULT_ROUNDS, VARIANTS
-
-
-@dataclass(frozen=True)
-class RunConfig:
-    """Everything a run depends on besides its seed; stored, resolved, in the run file.
-
-    Attributes
-    ----------
-    task, learner : dataclass
-        The task's and the learner's own configuration (e.g. :class:`pastil.tasks.PushConfig`).
-    policy : PolicyConfig
-        Features, phase floor, DMP forcing, initial stiffness and the stiffness bounds (the one definition the
-        controller, the policy and c_s use), whether stiffness and rotations are learned.
-    controller : ControllerConfig
-        The impedance law (closed-loop inertia, damping ratio, spring-force cap, rotational and nullspace gains),
-        its model refresh and when an execution counts as unstable.
-    robot_model : str
-        The simulated robot's dynamics (:data:`pastil.sim.robot_model.ROBOT_MODELS`).
-    profile : str
-        The profile the configuration was resolved under (:data:`pastil.profiles.PROFILES`): a label, stored in the
-        file; the settings themselves are the other fields.
-    rounds : int
-        Correction rounds (10 for Push and Lift, 15 for Reuse by default).
-    control_dt_s : float
-        Control and physics period (1 kHz, as libfranka).
-    log_every : int
-        Control steps per logged sample (10: 100 Hz, the rate of every stored trajectory and of learning).
-    constant_stiffness_evaluations_n_per_m : tuple of float
-        After the last round, also execute the learned trajectory with each of these constant stiffnesses
-        (Table 5.4 uses 50 and 1500); empty for none.
-    """
-
-    task: Any
-    learner: Any
-    policy: PolicyConfig = field(default_factory=PolicyConfig)
-    controller: ControllerConfig = field(default_factory=ControllerConfig)
-    robot_model: str = "bundled"
-    profile: str = "default"
-    rounds: int = 10
-    control_dt_s: float = 0.001
-    log_every: int = 10
-    constant_stiffness_evaluations_n_per_m: tuple[float, ...] = ()
-
-    def __post_init__(self):
-        if self.rounds < 1:
-            raise ValueError(f"rounds must be >= 1, got {self.rounds}")
-        if not 0 < self.control_dt_s <= 0.01:
-            raise ValueError(f"control_dt_s must be in (0, 0.01] s, got {self.control_dt_s}")
-        if self.log_every < 1:
-            raise ValueError(f"log_every must be >= 1, got {self.log_every}")
-        check_profile(self.profile)
-        from pastil.sim.robot_model import ROBOT_MODELS
-
-        if self.robot_model not in ROBOT_MODELS:
-            raise ValueError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
-
-    @property
-    def stiffness_bounds_n_per_m(self) -> tuple[float, float]:
-        """The stiffness bounds of the policy, which the controller checks and c_s normalises by."""
-        return self.policy.stiffness_min_n_per_m, self.policy.stiffness_max_n_per_m
-
-
-def resolve_config(task: str, learner: str, variant: str = "default", *, profile: str = "default", toml_path=None,
-                   assignments=(), rounds: int | None = None) -> RunConfig:
-    """The run configuration: defaults of the task and learner, then the profile, the variant, the TOML file,
-    ``--set``."""
-    if task not in TASKS:
-        raise ValueError(f"unknown task {task!r}; expected one of: {', '.join(TASKS)}")
-    if variant not in VARIANTS:
-        raise ValueError(f"unknown variant {variant!r}; expected one of: {', '.join(VARIANTS)}")
-    check_profile(profile)
-    base = RunConfig(task=TASKS[task][1](), learner=learner_config(learner), profile=profile,
-                     rounds=DEFAULT_ROUNDS.get(task, RunConfig.rounds) if rounds is None else rounds)  # plugin: 10
-    base = cfgmod.apply_overrides(base, profile_overrides(profile, task, learner))
-    base = cfgmod.apply_overrides(base, VARIANTS[variant])
-    cfg = cfgmod.resolve(base, toml_path=toml_path, assignments=assignments)
-    if rounds is not None:
-        cfg = dataclasses.replace(cfg, rounds=rounds)
-    return cfg
+from pastil.tasks import make_task
 
 
 @dataclass(frozen=True)

@@ -120,7 +120,8 @@ class Job:
 
 def score_run(job: Job) -> dict:
     """Run ``job`` and return its row: identity, settings, round-0, final and relative cost, failure."""
-    from pastil.run import resolve_config, run_experiment
+    from pastil.run import run_experiment
+    from pastil.run_config import resolve_config
 
     row = job.row()
     cfg = resolve_config(job.task, job.learner, profile=job.profile, rounds=job.rounds,

@@ -9,6 +9,7 @@ import pytest
 from analysis.claims import CLAIMS, NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, evaluate, report, write_scorecard
 from pastil import config as cfgmod
 from pastil.dataset import write_run
+from pastil.errors import DataFileError
 from pastil.provenance import atomic_h5, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.run import resolve_config
@@ -311,8 +312,8 @@ def test_two_files_of_one_seed_are_refused_not_averaged(tmp_path):
     runs, _ = lowest_case("push")(tmp_path, True)
     (tmp_path / "copy").mkdir()
     twin = run_file(tmp_path / "copy", "push", "pastil", seed=0, curve={"total": [1.0, 0.9]})
-    (verdict,) = evaluate(runs + [twin], claims=["push-lowest"])
-    assert verdict.status == NOT_COMPUTABLE and "2 runs of one seed" in verdict.reason
+    with pytest.raises(DataFileError, match="both push/pastil/default seed 0"):
+        evaluate(runs + [twin], claims=["push-lowest"])
 
 
 def test_the_report_and_the_scorecard_files_group_every_claim_by_section(tmp_path):

@@ -14,6 +14,7 @@ from pastil import config as cfgmod
 from pastil import dataset
 from pastil.dataset import (
     SCHEMA_VERSION,
+    check_one_configuration,
     costs_table,
     open_run,
     read_evaluations,
@@ -354,3 +355,63 @@ def test_read_study_returns_flat_arrays_and_one_level_of_groups(tmp_path):
     assert study.name == "dmp-increments" and study.config == {"study": "dmp-increments", "n": 3}
     assert list(study.arrays) == ["t_s"] and np.array_equal(study.arrays["t_s"], np.arange(3.0))
     assert list(study.groups) == ["simple"] and np.array_equal(study.groups["simple"]["w_p"], np.ones((2, 6)))
+
+
+def _configured(folder, task, learner, seed, *, profile="default", assignments=(), rounds=None):
+    """A small run file whose configuration is resolved as ``pastil run`` resolves it."""
+    from pastil.run import resolve_config
+
+    config = cfgmod.to_dict(resolve_config(task, learner, profile=profile, assignments=assignments, rounds=rounds))
+    record = dataclasses.replace(synthetic_run(n_rounds=1, n_samples=40, n_features=5), task=task, learner=learner,
+                                 seed=seed, config=config)
+    folder.mkdir(parents=True, exist_ok=True)
+    return write_run(folder / f"{task}_{learner}_default_seed{seed:03d}.h5", record)
+
+
+def test_one_configuration_admits_each_learners_own_rates_and_each_tasks_own_settings(tmp_path):
+    # the attribution's shape: rates set per learner, a Lift-only factor, the other cells left at the profile
+    paths = [_configured(tmp_path, "push", "pastil", s, assignments=["learner.alpha_n_per_m2=500"]) for s in (0, 1)]
+    paths += [_configured(tmp_path, "push", "ha-pastil", s) for s in (0, 1)]
+    paths += [_configured(tmp_path, "lift", "pastil", 0, assignments=["task.demo_z_rise_m=0.005"])]
+    configurations = check_one_configuration(paths)
+    assert [c.settings for c in configurations[:3]] == [{"learner.alpha_n_per_m2": 500.0}] * 2 + [{}]
+    assert configurations[4].settings == {"task.demo_z_rise_m": 0.005}
+    assert {c.profile for c in configurations} == {"default"}
+
+
+@pytest.mark.parametrize("second, named", [
+    ({"profile": "thesis"}, "profile default vs thesis"),                               # two profiles
+    ({"rounds": 3}, "rounds default vs 3"),                                        # --rounds in one cell
+    ({"assignments": ["controller.damping_ratio=0.5"]}, "controller.damping_ratio default vs 0.5"),   # --set
+])
+def test_runs_of_two_configurations_are_refused_naming_the_setting(tmp_path, second, named):
+    first = _configured(tmp_path / "a", "push", "ha-pastil", 0)
+    other = _configured(tmp_path / "b", "push", "pastil" if "profile" in second else "ha-pastil", 1, **second)
+    with pytest.raises(DataFileError, match=named) as err:
+        check_one_configuration([first, other])
+    assert str(first) in str(err.value) and str(other) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_tasks_setting_must_agree_between_its_learners(tmp_path):
+    paths = [_configured(tmp_path, "lift", "pastil", 0, assignments=["task.demo_z_rise_m=0.005"]),
+             _configured(tmp_path, "lift", "ha-pastil", 0)]
+    with pytest.raises(DataFileError, match="one task must share.*task.demo_z_rise_m 0.005 vs default"):
+        check_one_configuration(paths)
+
+
+def test_two_files_of_one_cell_and_seed_are_a_duplicate(tmp_path):
+    a = _configured(tmp_path / "a", "push", "pastil", 0)
+    b = _configured(tmp_path / "b", "push", "pastil", 0)
+    with pytest.raises(DataFileError, match="both push/pastil/default seed 0"):
+        check_one_configuration([a, b])
+
+
+def test_pastil_figures_refuses_a_folder_of_two_profiles_in_one_line(tmp_path, capsys):
+    from pastil.cli import main
+
+    _configured(tmp_path / "data" / "ours", "push", "ha-pastil", 0)
+    _configured(tmp_path / "data" / "theirs", "push", "pastil", 0, profile="thesis")
+    assert main(["figures", str(tmp_path / "data"), "--out", str(tmp_path / "figures")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "profile default vs thesis" in err
+    assert not (tmp_path / "figures").exists() or not any((tmp_path / "figures").iterdir())

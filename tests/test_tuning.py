@@ -139,6 +139,7 @@ def test_a_failure_of_one_rule_learner_rules_the_shared_candidate_out(fake):
 
 def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatch, tmp_path):
     import pastil.run
+    import pastil.run_config
 
     seen = []
 
@@ -151,7 +152,7 @@ def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatc
         cost = lambda total: SimpleNamespace(cost={"total": total})  # noqa: E731
         return SimpleNamespace(rounds=[cost(2.0)], final=cost(0.5))
 
-    monkeypatch.setattr(pastil.run, "resolve_config", resolve_config)
+    monkeypatch.setattr(pastil.run_config, "resolve_config", resolve_config)
     monkeypatch.setattr(pastil.run, "run_experiment", run_experiment)
     table = tune(["pastil", "mean-var"], ["push"], [1000], profile="thesis", assignments=["task.duration_s=2.5"],
                  rounds=1, out=tmp_path)

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from pastil import config as cfgmod
-from pastil.dataset import StudyData, costs_table, read_run, read_study, read_task, run_identity
+from pastil.dataset import StudyData, check_one_configuration, costs_table, read_run, read_study, read_task
 from pastil.errors import DataFileError
 from pastil.policy import PolicyConfig
 from pastil.records import FinalRecord, RunRecord
@@ -37,10 +37,18 @@ class Evidence:
         Complete run files, all of one configuration (a profile or an attribution column).
     studies : path or mapping of str to path, optional
         The studies' folder (``<name>.h5`` inside) or the file of each study by name.
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        The runs mix configurations or repeat a seed (:func:`pastil.dataset.check_one_configuration`).
     """
 
     def __init__(self, runs: Iterable[str | os.PathLike] = (), studies: str | os.PathLike | Mapping | None = None):
         self.paths = [Path(p) for p in runs]
+        # one configuration, one file per seed: what the claims' seed-by-seed tables assume
+        self._identities = [(p, (c.task, c.learner, c.variant))
+                            for p, c in zip(self.paths, check_one_configuration(self.paths))]
         self._records: dict[Path, RunRecord] = {}
         if studies is None:
             self._study_paths: dict[str, Path] = {}
@@ -50,10 +58,6 @@ class Evidence:
             self._study_paths = {p.stem: p for p in sorted(Path(studies).glob("*.h5"))}
 
     # ------------------------------------------------------------------------------------------------- runs
-
-    @functools.cached_property
-    def _identities(self) -> list[tuple[Path, tuple[str, str, str]]]:
-        return [(p, run_identity(p)) for p in self.paths]
 
     def files(self, task: str, learner: str, variant: str = "default") -> list[Path]:
         """The run files of one (task, learner, variant) cell, or NotComputable when it has none."""
@@ -80,7 +84,7 @@ class Evidence:
         df = self.costs
         rows = df[(df.task == task) & (df.variant == variant) & (df.label == label) & (df.component == component)
                   & df.learner.isin(learners)]
-        table = rows.pivot_table(index="seed", columns="learner", values="value", aggfunc=_only)
+        table = rows.pivot_table(index="seed", columns="learner", values="value", aggfunc="first")
         short = [lr for lr in learners if lr not in table or table[lr].count() < min_seeds]
         if short:
             raise NotComputable(f"needs {component} of {label} in at least {min_seeds} seeds of {variant} {task} runs "
@@ -95,7 +99,7 @@ class Evidence:
                   & (df.component == component) & ~df.label.str.startswith("evaluations")]
         if rows.empty:
             raise NotComputable(f"needs the {component} cost of {variant} {task} runs of {learner}")
-        return rows.pivot_table(index="seed", columns="round", values="value", aggfunc=_only)
+        return rows.pivot_table(index="seed", columns="round", values="value", aggfunc="first")
 
     def records(self, task: str, learner: str, variant: str = "default") -> list[RunRecord]:
         """The whole runs of one cell, in seed order."""
@@ -143,13 +147,6 @@ class Evidence:
             return read_study(path)
         except DataFileError as exc:
             raise NotComputable(f"the {name} study's file cannot be read: {exc}") from None
-
-
-def _only(values: pd.Series) -> float:
-    # two files of one (configuration, seed) are a mistake to report, never a mean
-    if len(values) > 1:
-        raise NotComputable(f"{len(values)} runs of one seed: the claims read one configuration at a time")
-    return float(values.iloc[0])
 
 
 def event_times(execution: FinalRecord, name: str) -> np.ndarray:

@@ -8,7 +8,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from pastil.run import resolve_config, run_experiment, run_to_file
+from pastil.run import run_experiment, run_to_file
+from pastil.run_config import resolve_config
 from pastil.sim.world import World
 from pastil.tasks import make_task
 

@@ -40,7 +40,6 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet_data
 
 #: The URDF every model starts from, relative to pybullet_data.
 BUNDLED_URDF = os.path.join("franka_panda", "panda.urdf")
@@ -161,6 +160,8 @@ def urdf_path(name: str, *, visuals: bool = True) -> str:
     and loads about five times faster, which headless executions use.
     """
     model = robot_model(name)
+    import pybullet_data  # the simulator's data, needed only to build a world: the tables above import without it
+
     bundled = os.path.join(pybullet_data.getDataPath(), BUNDLED_URDF)
     if not model.inertials and visuals:
         return bundled

@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from pastil.dataset import write_study
-from pastil.episode import ControllerConfig, execute
+from pastil.episode import execute
 from pastil.errors import UnstableSimulationError
+from pastil.run_config import ControllerConfig
 from pastil.sim import panda
 from pastil.studies.repeatability import start_world
 

@@ -2,7 +2,7 @@
 
 A grid is a tuple of :class:`Block` (the thesis grid needs three: Push and Lift with 20 seeds, Reuse with 10, the
 5.3.3 ablations on Reuse). Resolving a grid gives one :class:`RunSpec` per run, carrying its fully resolved
-:class:`pastil.run.RunConfig`, so a worker needs nothing but the spec and the spec's key names exactly what the
+:class:`pastil.run_config.RunConfig`, so a worker needs nothing but the spec and the spec's key names exactly what the
 run computes.
 """
 
@@ -206,7 +206,7 @@ class RunSpec:
     learner: str
     variant: str
     seed: int
-    cfg: Any  # pastil.run.RunConfig
+    cfg: Any  # pastil.run_config.RunConfig
     config_hash: str
 
     @property
@@ -242,10 +242,10 @@ def resolve_runs(grid: Grid) -> list[RunSpec]:
     Raises
     ------
     ValueError
-        A bad override (named by :func:`pastil.run.resolve_config`), or two blocks giving the same
+        A bad override (named by :func:`pastil.run_config.resolve_config`), or two blocks giving the same
         (task, learner, variant, seed) different configurations (they would share one file).
     """
-    from pastil.run import resolve_config
+    from pastil.run_config import resolve_config
 
     runs: dict[str, RunSpec] = {}
     for block in grid.blocks:

@@ -1,0 +1,141 @@
+"""The configuration of a run and of its controller, resolved from the defaults, a profile, a variant, a TOML file
+and ``--set``, without the simulator: the analysis resolves a file's defaults to say which settings it changed
+(:func:`pastil.dataset.read_configuration`), with PyBullet not even installed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from pastil import config as cfgmod
+from pastil.learning import learner_config
+from pastil.policy import PolicyConfig
+from pastil.profiles import check_profile, profile_overrides
+from pastil.sim.impedance import ImpedanceGains
+from pastil.tasks import TASKS
+from pastil.variants import DEFAULT_ROUNDS, VARIANTS
+
+__all__ = ["ControllerConfig", "RunConfig", "resolve_config"]
+
+
+@dataclass(frozen=True)
+class ControllerConfig(ImpedanceGains):
+    """Everything the controller of an episode depends on: the law's gains (:class:`ImpedanceGains`), how often
+    its model is refreshed, and when an execution counts as unstable. The run file stores it (``controller``).
+
+    Attributes
+    ----------
+    dynamics_every : int
+        Refresh M, Λ, Λ^½ and Nᵀ every this many control steps (J, bias and state are read every step); see
+        docs/reproduction-notes.md for the measured effect.
+    feedforward : bool
+        Use the reference velocity and acceleration (finite differences of ξ) as in eq. 2.1-2.2.
+    max_joint_speed_ratio : float
+        Largest allowed joint speed magnitude as a multiple of the Panda's joint velocity limits.
+    max_saturation_s : float or None
+        Longest allowed continuous time with some joint torque at its limit, s; None for no limit.
+
+    The defaults are the task runs': divergence (NaN/inf, or joints at ten times their rated speed, which no
+    physical push produces), not the Panda's rated limits. A teacher dragging the arm up to 0.8 m from a stiff
+    reference (Reuse, after the switch), or jamming the hand against a cube until it twists and slips, or a heavy
+    box pulling a compliant arm to the floor (Lift), exceeds the rated joint speeds and holds the 12 N·m wrist at
+    its limit for seconds: physics that the thesis's experiments contain (the teacher can overpower the robot,
+    Appendix C), resolved by the torque clamp. How close each execution came is stored with it, so an analysis
+    can set its own threshold.
+    """
+
+    dynamics_every: int = 10
+    feedforward: bool = True
+    max_joint_speed_ratio: float = 10.0
+    max_saturation_s: float | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        if isinstance(self.dynamics_every, bool) or int(self.dynamics_every) != self.dynamics_every \
+                or self.dynamics_every < 1:
+            raise ValueError(f"dynamics_every must be an integer >= 1, got {self.dynamics_every!r}")
+        if not self.max_joint_speed_ratio > 0.0:
+            raise ValueError(f"max_joint_speed_ratio must be > 0, got {self.max_joint_speed_ratio!r}")
+        if self.max_saturation_s is not None and not self.max_saturation_s > 0.0:
+            raise ValueError(f"max_saturation_s must be > 0 s or None, got {self.max_saturation_s!r}")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything a run depends on besides its seed; stored, resolved, in the run file.
+
+    Attributes
+    ----------
+    task, learner : dataclass
+        The task's and the learner's own configuration (e.g. :class:`pastil.tasks.PushConfig`).
+    policy : PolicyConfig
+        Features, phase floor, DMP forcing, initial stiffness and the stiffness bounds (the one definition the
+        controller, the policy and c_s use), whether stiffness and rotations are learned.
+    controller : ControllerConfig
+        The impedance law (closed-loop inertia, damping ratio, spring-force cap, rotational and nullspace gains),
+        its model refresh and when an execution counts as unstable.
+    robot_model : str
+        The simulated robot's dynamics (:data:`pastil.sim.robot_model.ROBOT_MODELS`).
+    profile : str
+        The profile the configuration was resolved under (:data:`pastil.profiles.PROFILES`): a label, stored in the
+        file; the settings themselves are the other fields.
+    rounds : int
+        Correction rounds (10 for Push and Lift, 15 for Reuse by default).
+    control_dt_s : float
+        Control and physics period (1 kHz, as libfranka).
+    log_every : int
+        Control steps per logged sample (10: 100 Hz, the rate of every stored trajectory and of learning).
+    constant_stiffness_evaluations_n_per_m : tuple of float
+        After the last round, also execute the learned trajectory with each of these constant stiffnesses
+        (Table 5.4 uses 50 and 1500); empty for none.
+    """
+
+    task: Any
+    learner: Any
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    robot_model: str = "bundled"
+    profile: str = "default"
+    rounds: int = 10
+    control_dt_s: float = 0.001
+    log_every: int = 10
+    constant_stiffness_evaluations_n_per_m: tuple[float, ...] = ()
+
+    def __post_init__(self):
+        if self.rounds < 1:
+            raise ValueError(f"rounds must be >= 1, got {self.rounds}")
+        if not 0 < self.control_dt_s <= 0.01:
+            raise ValueError(f"control_dt_s must be in (0, 0.01] s, got {self.control_dt_s}")
+        if self.log_every < 1:
+            raise ValueError(f"log_every must be >= 1, got {self.log_every}")
+        check_profile(self.profile)
+        from pastil.sim.robot_model import ROBOT_MODELS
+
+        if self.robot_model not in ROBOT_MODELS:
+            raise ValueError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
+
+    @property
+    def stiffness_bounds_n_per_m(self) -> tuple[float, float]:
+        """The stiffness bounds of the policy, which the controller checks and c_s normalises by."""
+        return self.policy.stiffness_min_n_per_m, self.policy.stiffness_max_n_per_m
+
+
+def resolve_config(task: str, learner: str, variant: str = "default", *, profile: str = "default", toml_path=None,
+                   assignments=(), rounds: int | None = None) -> RunConfig:
+    """The run configuration: defaults of the task and learner, then the profile, the variant, the TOML file,
+    ``--set``."""
+    if task not in TASKS:
+        raise ValueError(f"unknown task {task!r}; expected one of: {', '.join(TASKS)}")
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r}; expected one of: {', '.join(VARIANTS)}")
+    check_profile(profile)
+    base = RunConfig(task=TASKS[task][1](), learner=learner_config(learner), profile=profile,
+                     rounds=DEFAULT_ROUNDS.get(task, RunConfig.rounds) if rounds is None else rounds)  # plugin: 10
+    base = cfgmod.apply_overrides(base, profile_overrides(profile, task, learner))
+    base = cfgmod.apply_overrides(base, VARIANTS[variant])
+    cfg = cfgmod.resolve(base, toml_path=toml_path, assignments=assignments)
+    if rounds is not None:
+        cfg = dataclasses.replace(cfg, rounds=rounds)
+    return cfg
