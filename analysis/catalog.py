@@ -1,6 +1,6 @@
 """What the reproduction promises: every thesis figure and table it regenerates, where each comes from, and the
 file it is written to. The gallery of the documentation is printed from this list, and the tests check that a
-reproduction writes exactly these files."""
+reproduction writes exactly these files. Beside them the reproduction animates a few runs (:data:`REPLAYS`)."""
 
 from __future__ import annotations
 
@@ -71,6 +71,20 @@ GALLERY: tuple[Entry, ...] = (
 FIGURES: tuple[str, ...] = tuple(n for entry in GALLERY for n in entry.numbers)
 #: Tables 5.1-5.3 (final cost against HA-PASTIL) and 5.4 (cost breakdown at three stiffnesses).
 TABLES: tuple[str, ...] = ("5.1", "5.2", "5.3", "5.4")
+
+
+#: The tasks of which ``pastil reproduce`` animates one run of ours (:data:`REPLAY_RUN`): round 0's ξ_nc beside the
+#: final execution (``pastil render --compare``), into :func:`replay_file`. They are replayed with the simulator's
+#: camera, which the analysis never runs, so they are not among :func:`expected_files`, which ``pastil figures``
+#: redraws from the files alone.
+REPLAYS: tuple[str, ...] = ("push", "lift", "reuse")
+#: The run each replay shows: (learner, variant, seed).
+REPLAY_RUN = ("ha-pastil", "default", 0)
+
+
+def replay_file(out: Path, task: str) -> Path:
+    """Where the reproduction in ``out`` writes its animation of ``task``: ``figures/replay_<task>.gif``."""
+    return Path(out) / "figures" / f"replay_{task}.gif"
 
 
 def stem(number: str, kind: str = "fig") -> str:

@@ -129,7 +129,9 @@ def check_learner(learner: str | Callable[[], Learner]) -> None:
         :data:`pastil.learning.SEGMENT_NAMES`, and ``dw_k``, ``dw_p`` the shapes of the policy's ``w_k``, ``w_p``;
         the arrays are finite; ``state()`` is a dict of arrays; a second fresh learner given the same rounds returns
         bit-identical updates and state; the rounds' arrays and the policy's weights are left unchanged; a round
-        with a NaN, or of a length other than ``t_s``'s, is refused with a ValueError.
+        with a NaN, or of a length other than ``t_s``'s, is refused with a ValueError; and, for a learner with
+        ``load_state``, a fresh learner loaded with the state after the first round continues with bit-identical
+        updates.
     """
     if isinstance(learner, str):
         learner_config(learner)  # an unknown name or a broken plugin fails as such, not as a finding of the check
@@ -174,6 +176,18 @@ def check_learner(learner: str | Callable[[], Learner]) -> None:
         differ = sorted(set(state) ^ set(state_again)
                         | {k for k in set(state) & set(state_again) if not _same_bits(state[k], state_again[k])})
         report.expect(not differ, f"state() of a second fresh learner differs in {differ}")
+    if hasattr(runs_learner := make(), "load_state"):
+        try:
+            runs_learner.update(t, *rounds[0], policy)
+            resumed = make()
+            resumed.load_state(runs_learner.state())
+            later = [resumed.update(t, *r, policy) for r in rounds[1:]]
+        except Exception as exc:  # a user's learner may raise anything: a finding
+            raise report.stop("load_state() with the state after the first round, then update, raised", exc) from exc
+        for i, (u, v) in enumerate(zip(updates[1:], later), start=1):
+            differ = [f for f in UPDATE_FIELDS if not _same_bits(getattr(u, f), getattr(v, f))]
+            report.expect(not differ, f"round {i}: a learner loaded with the state after round 0 differs in "
+                                      f"{', '.join(differ)}")
     after = (t, policy.w_k, policy.w_p, *(a for r in rounds for a in r))
     report.expect(all(_same_bits(a, b) for a, b in zip(before, after)),
                   "update changed its arguments (t_s, a round's arrays or the policy's weights)")

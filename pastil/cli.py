@@ -73,6 +73,14 @@ def _cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_render(args: argparse.Namespace) -> int:
+    from pastil.render import render
+
+    print(render(args.file, execution=args.execution, round_index=args.round, compare=args.compare,
+                 out=args.output))
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from pastil import bench
 
@@ -466,6 +474,23 @@ def build_parser() -> argparse.ArgumentParser:
     attribution.add_argument("--analyse-only", action="store_true",
                              help="only draw the table and figure from the existing folders")
     attribution.set_defaults(func=_cmd_attribution)
+
+    render = command("render", "Replay one execution of a run file as an animation, with the reference, the path, "
+                               "the teacher's force and the stiffness drawn.",
+                     "Kinematic, from the joint positions the file logged (schema 3 on); needs no display. Writes a "
+                     "GIF, or an MP4 where imageio-ffmpeg is installed; prints the file written.")
+    render.add_argument("file", type=Path, help="a run file")
+    render.add_argument("--round", type=int, metavar="N",
+                        help="the round of nc or corr, and of --compare's left panel (default: 0)")
+    render.add_argument("--execution", help="nc (the round's execution without the teacher), corr (with it) or "
+                                            "final (default: nc)")
+    render.add_argument("--compare", action="store_true",
+                        help="the round's xi_nc (round 0 unless --round) beside the final execution, in one animation")
+    # not ``dest="out"``: that is a folder every other command proves writable; this is a file
+    render.add_argument("--out", dest="output", type=Path, metavar="PATH",
+                        help="a .gif or .mp4 file (default: beside FILE, named <stem>_round000_nc.gif, "
+                             "<stem>_final.gif or <stem>_compare.gif)")
+    render.set_defaults(func=_cmd_render)
 
     inspect = command("inspect", "Summarise run files, a folder of run files, or a sweep directory.",
                       "Bad files are reported on stderr, one line each, and the others still shown.")

@@ -32,20 +32,26 @@ from pastil.provenance import atomic_h5, open_checked, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.tasks import TASKS, Task, make_task
 
-__all__ = ["SCHEMA_VERSION", "KIND", "write_run", "read_run", "open_run", "run_identity", "read_time", "read_round",
+__all__ = ["SCHEMA_VERSION", "JOINTS_SINCE_VERSION", "KIND", "write_run", "read_run", "open_run", "read_schema_version",
+           "run_identity", "read_time", "read_round",
            "read_final", "read_evaluations", "read_task", "costs_table", "rounds_table", "summary", "changed_settings",
-           "RunConfiguration", "read_configuration", "check_one_configuration",
+           "RunConfiguration", "read_configuration", "check_one_configuration", "same_config",
            "StudyData", "read_study", "write_study", "study_name"]
 
 #: Version of the layout below; readers accept 1..SCHEMA_VERSION (see docs/dataset.md for the policy). Version 2:
 #: the ``config`` holds the controller, the robot model and the profile, under which the stiffness (closed-loop
 #: inertia), the features and ``w_p`` (DMP forcing) mean different things; a version-1 file was made with our
-#: defaults of those and reads as such.
-SCHEMA_VERSION = 2
+#: defaults of those and reads as such. Version 3: every execution's joint positions (``q_nc``, ``q_corr`` in a round,
+#: ``q`` in ``final`` and each evaluation), which replay it; an older file reads with none (``None`` in the records).
+SCHEMA_VERSION = 3
+#: The first version whose executions carry their joint positions.
+JOINTS_SINCE_VERSION = 3
 #: The ``kind`` attribute of a run file.
 KIND = "run"
 
 POSE_UNITS = "m, m, m, rad, rad, rad"
+#: The Panda's seven arm joints, then its two fingers.
+JOINT_UNITS = "rad, rad, rad, rad, rad, rad, rad, m, m"
 # dataset name in a round group -> (RoundRecord field, units)
 _ROUND_ARRAYS = {
     "xi_ref": ("xi_ref", POSE_UNITS),
@@ -63,6 +69,10 @@ _ROUND_ARRAYS = {
     "oracle_force": ("oracle_force_n", "N"),
 }
 _FINAL_ARRAYS = {"xi": ("xi", POSE_UNITS), "stiffness": ("stiffness", "N/m")}
+# The joint positions of a round's and of a final group's executions (same dataset name as field); a record read
+# from an older file has None, and a record built without them (a synthetic one) is written without them.
+_ROUND_JOINTS = ("q_nc", "q_corr")
+_FINAL_JOINTS = ("q",)
 # Whole-array chunks up to this size: the arrays of a run are read whole, and one chunk compresses best.
 _WHOLE_CHUNK_BYTES = 1 << 20
 
@@ -114,6 +124,7 @@ def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False
                 ds = _array(g, ds_name, getattr(rnd, field), units)
                 if ds_name in ("segment", "prev_segment"):
                     ds.attrs["code_names"] = _str_array(record.segment_names)
+            _joints(g, rnd, _ROUND_JOINTS)
             _execution(g, rnd.cost, rnd.events, rnd.draws, rnd.extras)
         if record.final is not None:
             _final(f.create_group("final", track_order=True), record.final)
@@ -167,9 +178,16 @@ def _execution(g: h5py.Group, cost: Mapping[str, float], events, draws: Mapping[
     _arrays(g.create_group("extras", track_order=True), extras)
 
 
+def _joints(g: h5py.Group, rec: RoundRecord | FinalRecord, names: tuple[str, ...]) -> None:
+    for name in names:
+        if getattr(rec, name) is not None:
+            _array(g, name, getattr(rec, name), JOINT_UNITS)
+
+
 def _final(g: h5py.Group, rec: FinalRecord) -> None:
     for ds_name, (field, units) in _FINAL_ARRAYS.items():
         _array(g, ds_name, getattr(rec, field), units)
+    _joints(g, rec, _FINAL_JOINTS)
     _execution(g, rec.cost, rec.events, rec.draws, rec.extras)
 
 
@@ -187,6 +205,19 @@ def open_run(path: str | os.PathLike) -> h5py.File:
         version, or partial; the message says which.
     """
     return open_checked(path, kind=KIND, max_schema_version=SCHEMA_VERSION)
+
+
+def read_schema_version(path: str | os.PathLike) -> int:
+    """The schema version a run file was written with (1 to :data:`SCHEMA_VERSION`; what it holds:
+    docs/dataset.md).
+
+    Raises
+    ------
+    pastil.errors.DataFileError
+        As :func:`open_run`.
+    """
+    with open_run(path) as f:
+        return int(f.attrs["schema_version"])
 
 
 def run_identity(path: str | os.PathLike) -> tuple[str, str, str]:
@@ -449,7 +480,8 @@ def _read_round(f: h5py.File, index: int) -> RoundRecord:
     g = f[_round_name(index)]
     arrays = {field: g[ds][()] for ds, (field, _) in _ROUND_ARRAYS.items()}
     cost, events, draws, extras = _read_execution(g)
-    return RoundRecord(index=index, cost=cost, events=events, draws=draws, extras=extras, **arrays)
+    return RoundRecord(index=index, cost=cost, events=events, draws=draws, extras=extras, **arrays,
+                       **_read_joints(g, _ROUND_JOINTS))
 
 
 def _read_evaluations(f: h5py.File) -> dict[str, FinalRecord]:
@@ -475,7 +507,11 @@ def _read_cost(g: h5py.Group) -> dict[str, float]:
 def _read_final(g: h5py.Group) -> FinalRecord:
     cost, events, draws, extras = _read_execution(g)
     return FinalRecord(xi=g["xi"][()], stiffness=g["stiffness"][()], cost=cost, events=events, draws=draws,
-                       extras=extras)
+                       extras=extras, **_read_joints(g, _FINAL_JOINTS))
+
+
+def _read_joints(g: h5py.Group, names: tuple[str, ...]) -> dict[str, np.ndarray | None]:
+    return {name: g[name][()] if name in g else None for name in names}
 
 
 # ----------------------------------------------------------------------------------------------------- tables
@@ -694,6 +730,18 @@ def _flat(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     for k, v in d.items():
         out |= _flat(v, f"{prefix}{k}.") if isinstance(v, Mapping) else {f"{prefix}{k}": v}
     return out
+
+
+def same_config(stored: Mapping[str, Any], wanted: Mapping[str, Any], task: str, learner: str) -> bool:
+    """Whether a run file's stored ``config`` is the configuration ``wanted`` (both as JSON gives them back).
+
+    A setting added to pastil after the file was written is missing from it; the file was made with that setting's
+    default (a new setting's default keeps the behaviour from before it existed), so a missing key reads as its
+    default for ``task`` and ``learner``, and a sweep or an attribution extended by a later pastil keeps its runs.
+    """
+    mine, theirs = _flat(stored), _flat(wanted)  # to_dict's values are JSON's: lists, not tuples
+    defaults = dict(_resolved_defaults(task, learner, "default", "default"))
+    return {k: mine.get(k, defaults.get(k)) for k in theirs} == theirs and mine.keys() <= theirs.keys()
 
 
 def _departures(task: str, learner: str, variant: str, config: Mapping[str, Any], profile: str) -> dict[str, Any]:

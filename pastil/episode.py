@@ -35,6 +35,8 @@ class EpisodeRecord:
     stiffness : (N, 3) translational stiffness used, N/m.
     force_n : (N, 3) external force applied to the end effector, N (world frame).
     torque_nm : (N, 7) commanded (clamped) joint torques, N·m.
+    q : (N, 9) joint positions: the seven arm joints (rad), then the two fingers (m); with the scene's bodies they
+        replay the execution (:mod:`pastil.render`).
     bodies : name -> (N, 3) positions of the tracked bodies, m.
     max_torque_ratio : largest absolute torque / limit over all control steps (1 means saturated).
     max_joint_speed_ratio : largest absolute joint speed / velocity limit over all control steps.
@@ -46,6 +48,7 @@ class EpisodeRecord:
     stiffness: np.ndarray
     force_n: np.ndarray
     torque_nm: np.ndarray
+    q: np.ndarray
     bodies: dict = field(default_factory=dict)
     max_torque_ratio: float = 0.0
     max_joint_speed_ratio: float = 0.0
@@ -145,6 +148,7 @@ def execute(
     log_quat = np.empty((n_log, 4))
     log_force = np.zeros((n_log, 3))
     log_tau = np.empty((n_log, 7))
+    log_q = np.empty((n_log, 9))
     log_bodies = {name: np.empty((n_log, 3)) for name in tracked}
 
     state = world.state()
@@ -205,6 +209,7 @@ def execute(
             log_pos[i] = state.ee_pos
             log_quat[i] = state.ee_quat
             log_tau[i] = tau
+            log_q[i] = state.q9
             if force is not None:
                 log_force[i] = force
             for name, body in tracked.items():
@@ -222,6 +227,7 @@ def execute(
         stiffness=k_trans[logged].copy(),
         force_n=log_force,
         torque_nm=log_tau,
+        q=log_q,
         bodies=log_bodies,
         max_torque_ratio=float(max_tau_ratio),
         max_joint_speed_ratio=float(max_speed_ratio),

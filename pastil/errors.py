@@ -34,6 +34,10 @@ class NoDisplayError(PastilError):
     """The GUI was asked for on a machine without a display it can open."""
 
 
+class MissingDependencyError(PastilError):
+    """An optional package that the output asked for needs is not installed (the message says which)."""
+
+
 def one_line_warnings() -> None:
     """Show warnings as ``pastil: warning: ...`` lines, like the errors, instead of Python's two-line source excerpt.
 

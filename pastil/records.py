@@ -2,8 +2,9 @@
 
 Notation: ``T`` samples at the logging rate (100 Hz, so T = 520 for a 5.2 s episode); poses are
 ``(x, y, z)`` in m followed by three orientation coordinates in rad; stiffness is the translational
-``(K_x, K_y, K_z)`` in N/m. The records check shapes and dtypes on construction so that a bug in the run loop
-surfaces where it is made, not when a figure looks odd.
+``(K_x, K_y, K_z)`` in N/m; joint positions are the Panda's seven arm joints in rad, then its two fingers in m.
+The records check shapes and dtypes on construction so that a bug in the run loop surfaces where it is made, not
+when a figure looks odd.
 """
 
 from __future__ import annotations
@@ -35,6 +36,11 @@ def _check_shape(name: str, arr: np.ndarray, shape: tuple[int | None, ...]) -> N
     if not ok:
         want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+
+
+def _joints(name: str, value: Any, n: int | None) -> np.ndarray | None:
+    """Joint positions of an execution, (T, 9) float64, or None where they were not logged."""
+    return None if value is None else _float_array(name, value, (n, 9))
 
 
 def _cost(value: Mapping[str, float]) -> dict[str, float]:
@@ -109,6 +115,9 @@ class RoundRecord:
         Force the oracle applied to the end effector during ξ_corr (N).
     extras : dict of str to array
         Task-specific per-round arrays the costs and figures need (e.g. ``box_xyz_nc``, shape (T, 3), m).
+    q_nc, q_corr : array, shape (T, 9), or None
+        Joint positions of the two executions (rad, then m for the fingers), which replay them; None in a record
+        read from a file older than schema 3.
     """
 
     index: int
@@ -129,6 +138,8 @@ class RoundRecord:
     draws: dict[str, float]
     oracle_force_n: np.ndarray
     extras: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    q_nc: np.ndarray | None = None
+    q_corr: np.ndarray | None = None
 
     def __post_init__(self):
         if isinstance(self.index, bool) or int(self.index) != self.index or self.index < 0:
@@ -139,6 +150,8 @@ class RoundRecord:
             _set(self, name, _float_array(name, getattr(self, name), (n, 6)))
         for name in ("stiffness", "oracle_force_n"):
             _set(self, name, _float_array(name, getattr(self, name), (n, 3)))
+        for name in ("q_nc", "q_corr"):
+            _set(self, name, _joints(name, getattr(self, name), n))
         for name in ("segment", "prev_segment"):
             codes = np.asarray(getattr(self, name))
             if codes.dtype.kind not in "iu" or (codes.size and (codes.min() < 0 or codes.max() > 127)):
@@ -178,6 +191,8 @@ class FinalRecord:
         Random draws of this execution (e.g. ``{'mass_kg': 2.7}``).
     extras : dict of str to array
         Task-specific arrays, as in :class:`RoundRecord`.
+    q : array, shape (T, 9), or None
+        Joint positions, as in :class:`RoundRecord`.
     """
 
     xi: np.ndarray
@@ -186,11 +201,13 @@ class FinalRecord:
     events: Events = ()
     draws: dict[str, float] = dataclasses.field(default_factory=dict)
     extras: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    q: np.ndarray | None = None
 
     def __post_init__(self):
         n = np.asarray(self.xi).shape[0] if np.ndim(self.xi) else None
         _set(self, "xi", _float_array("xi", self.xi, (n, 6)))
         _set(self, "stiffness", _float_array("stiffness", self.stiffness, (n, 3)))
+        _set(self, "q", _joints("q", self.q, n))
         _set(self, "cost", _cost(self.cost))
         _set(self, "events", _events(self.events))
         _set(self, "draws", _numbers("draw", self.draws))

@@ -5,7 +5,8 @@ under each profile (ours and the thesis's by default; :mod:`pastil.profiles`), a
 (:data:`pastil.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
 grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
-sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes.
+sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes. Last,
+one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.render`).
 """
 
 from __future__ import annotations
@@ -98,6 +99,36 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     for name, grid in grids.items():
         print(f"\n== profile {name} ==", flush=True)
         written += _reproduce_profile(profile_folder(out, name), grid, out / "studies", force=force, workers=workers)
+    if "default" in grids:
+        written += _replays(profile_folder(out, "default"), force=force)
+    return written
+
+
+def _replays(folder: Path, *, force: bool) -> list[Path]:
+    """Animate one run of each task of the sweep in ``folder`` (:data:`analysis.catalog.REPLAYS`), round 0 beside
+    the final execution; return the animations. A rerun keeps an animation made after its run file."""
+    from analysis.catalog import REPLAY_RUN, REPLAYS, replay_file
+    from pastil.render import render
+    from pastil.run import run_file_name
+    from pastil.sweep import RUNS
+
+    learner, variant, seed = REPLAY_RUN
+    print(f"\nreplays of {learner} seed {seed}, round 0 beside the final execution:", flush=True)
+    written = []
+    for task in REPLAYS:
+        run, out = folder / RUNS / run_file_name(task, learner, variant, seed), replay_file(folder, task)
+        if not run.is_file():
+            print(f"  {task}: no replay, the sweep has no {run}", flush=True)
+            continue
+        if not force and out.is_file() and out.stat().st_mtime_ns >= run.stat().st_mtime_ns:
+            print(f"  {out} (made after its run file, kept)", flush=True)
+        else:
+            try:
+                print(f"  {render(run, compare=True, out=out)}", flush=True)
+            except PastilError as exc:  # a run file a pastil before schema 3 wrote, which the sweep kept
+                print(f"  {task}: no replay ({exc})", flush=True)
+                continue
+        written.append(out)
     return written
 
 

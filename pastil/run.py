@@ -1,8 +1,9 @@
 """A learning run: Algorithm 1 of the thesis, end to end, producing one :class:`pastil.records.RunRecord`.
 
 Each round: ξ_ref from the DMP rollout; ξ_nc from an execution without correction; ξ_corr from an execution with
-the oracle's corrections; the learner's update; the new weights. The round's random draws (the box's mass) are
-made once and used for both executions, so their difference is the correction alone (section 3.2, Appendix B).
+the teacher's corrections (the task's oracle unless another teacher is set: :mod:`pastil.teachers`); the learner's
+update; the new weights. The round's random draws (the box's mass) are made once and used for both executions, so
+their difference is the correction alone (section 3.2, Appendix B).
 Every execution rebuilds its world from scratch, so the same configuration and seed give bit-identical data in any
 process.
 """
@@ -27,16 +28,19 @@ from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.run_config import RunConfig, resolve_config
 from pastil.sim.world import World
 from pastil.tasks import make_task
+from pastil.teachers import RoundView, make_teacher
 
 
 @dataclass(frozen=True)
 class Execution:
-    """One logged execution of a task: pose, stiffness, oracle force, torques, tracked bodies, events."""
+    """One logged execution of a task: pose, stiffness, oracle force, torques, joint positions (T, 9), tracked
+    bodies, events."""
 
     pose: np.ndarray
     stiffness: np.ndarray
     force_n: np.ndarray
     torque_nm: np.ndarray
+    q: np.ndarray
     bodies: dict[str, np.ndarray]
     events: tuple[tuple[str, float], ...]
     limits: np.ndarray  # (2,): largest |q̇|/rated limit and largest |τ|/rated limit over the execution
@@ -60,14 +64,14 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
             if not label:
                 raise
             raise UnstableSimulationError(f"{label}: {exc.reason}", exc.time_s) from None
-    return Execution(record.pose, record.stiffness, record.force_n, record.torque_nm, dict(record.bodies),
+    return Execution(record.pose, record.stiffness, record.force_n, record.torque_nm, record.q, dict(record.bodies),
                      tuple(scene.events), np.array([record.max_joint_speed_ratio, record.max_torque_ratio]))
 
 
 def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray, k_max: float) -> FinalRecord:
     cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies, stiffness_max_n_per_m=k_max)
     extras = _body_extras(task, ex, "") | {"xi_ref": xi_ref}
-    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, extras)
+    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, extras, q=ex.q)
 
 
 def _body_extras(task, ex: Execution, suffix: str) -> dict[str, np.ndarray]:
@@ -94,6 +98,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     check_seed(seed)
     task = make_task(task_name, cfg.task)
     learner = make_learner(learner_name, cfg.learner)
+    teacher = make_teacher(cfg.teacher)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     n_ctrl = int(round(task.config.duration_s / cfg.control_dt_s))
     t_ctrl = np.arange(n_ctrl) * cfg.control_dt_s
@@ -112,9 +117,9 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         note("nc", i, cfg.rounds)
         nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", **kw)
         note("corr", i, cfg.rounds)
-        corr = execute_task(task, reference, stiffness, draws, task.oracle(i), cfg, label=f"round {i}, xi_corr",
-                            **kw)
         xi_ref = reference[:: cfg.log_every]
+        force_field = teacher.correction(task, RoundView(i, t_log, xi_ref, nc.pose, nc.stiffness))
+        corr = execute_task(task, reference, stiffness, draws, force_field, cfg, label=f"round {i}, xi_corr", **kw)
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)
         policy = policy.updated(update)
         rounds.append(RoundRecord(
@@ -124,6 +129,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
             cost=task.cost(t_log, nc.pose, nc.stiffness, nc.bodies, stiffness_max_n_per_m=k_max), events=nc.events,
             draws=draws,
             oracle_force_n=corr.force_n, extras=_body_extras(task, nc, "_nc") | _body_extras(task, corr, "_corr"),
+            q_nc=nc.q, q_corr=corr.q,
         ))
 
     draws = task.draw(rng)

@@ -15,6 +15,7 @@ from pastil.policy import PolicyConfig
 from pastil.profiles import check_profile, profile_overrides
 from pastil.sim.impedance import ImpedanceGains
 from pastil.tasks import TASKS
+from pastil.teachers import TEACHERS
 from pastil.variants import DEFAULT_ROUNDS, VARIANTS
 
 __all__ = ["ControllerConfig", "RunConfig", "resolve_config"]
@@ -78,6 +79,9 @@ class RunConfig:
         its model refresh and when an execution counts as unstable.
     robot_model : str
         The simulated robot's dynamics (:data:`pastil.sim.robot_model.ROBOT_MODELS`).
+    teacher : str
+        Who corrects each round's second execution (:data:`pastil.teachers.TEACHERS`): the task's ``oracle`` by
+        default.
     profile : str
         The profile the configuration was resolved under (:data:`pastil.profiles.PROFILES`): a label, stored in the
         file; the settings themselves are the other fields.
@@ -97,6 +101,7 @@ class RunConfig:
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     robot_model: str = "bundled"
+    teacher: str = "oracle"
     profile: str = "default"
     rounds: int = 10
     control_dt_s: float = 0.001
@@ -115,6 +120,8 @@ class RunConfig:
 
         if self.robot_model not in ROBOT_MODELS:
             raise ValueError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
+        if self.teacher not in TEACHERS:
+            raise ValueError(f"unknown teacher {self.teacher!r}; expected one of: {', '.join(TEACHERS)}")
 
     @property
     def stiffness_bounds_n_per_m(self) -> tuple[float, float]:

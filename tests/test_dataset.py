@@ -54,6 +54,12 @@ def _execution(t, rng, lag_s, mass_kg):
     return ref, out + 1e-5 * rng.standard_normal(out.shape)
 
 
+def _joints(t, phase):
+    """Joint positions (T, 9) near a Panda posture: the arm swinging slowly, the fingers held at 2 cm."""
+    arm = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]) + 0.1 * np.sin(0.5 * t[:, None] + phase + np.arange(7))
+    return np.column_stack([arm, np.full((t.size, 2), 0.02)])
+
+
 def synthetic_run(n_rounds=3, n_samples=520, n_features=25, final=True, seed=0) -> RunRecord:
     """A run record with arrays shaped and smooth like a simulated Push run (not random noise)."""
     rng = np.random.default_rng(seed)
@@ -89,15 +95,17 @@ def synthetic_run(n_rounds=3, n_samples=520, n_features=25, final=True, seed=0) 
             events=(("contact_begin", 0.8 + 0.01 * i), ("mass_change", 2.1), ("contact_end", 3.9)),
             draws={"mass_kg": mass}, oracle_force_n=force,
             extras={"box_xyz_nc": box, "box_xyz_corr": xi_corr[:, :3] + [0, 0.1, 0]},
+            q_nc=_joints(t, i), q_corr=_joints(t, i + 0.5),
         ))
     fin = None
     evaluations = {}
     if final:
         _, xi = _execution(t, rng, 0.08, 2.5)
         fin = FinalRecord(xi=xi, stiffness=phi @ w_k, cost={"total": 0.2, "c_y": 0.1, "c_t": 0.05, "c_s": 0.05},
-                          events=(("contact_begin", 0.79),), draws={"mass_kg": 2.5}, extras={"box_xyz": xi[:, :3]})
+                          events=(("contact_begin", 0.79),), draws={"mass_kg": 2.5}, extras={"box_xyz": xi[:, :3]},
+                          q=_joints(t, 7.0))
         evaluations = {"constant_50": FinalRecord(xi=xi, stiffness=np.full((n_samples, 3), 50.0),
-                                                  cost={"total": 0.4, "c_y": 0.3}, events=())}
+                                                  cost={"total": 0.4, "c_y": 0.3}, events=(), q=_joints(t, 8.0))}
     config = {"rounds": n_rounds, "learner": {"alpha": 2.5, "offsets": [0.01, 0.02]}, "task": {"name": "push"}}
     return RunRecord(task="push", learner="ha-pastil", variant="default", seed=seed, config=config, t_s=t,
                      features=phi, rounds=tuple(rounds), final=fin,
@@ -121,7 +129,8 @@ def _assert_same_dicts_of_arrays(a, b):
 
 
 ROUND_ARRAYS = ["xi_ref", "xi_nc", "xi_corr", "stiffness", "dK", "dP", "segment", "prev_segment", "dw_k", "dw_p",
-                "w_k", "w_p", "oracle_force_n"]
+                "w_k", "w_p", "oracle_force_n", "q_nc", "q_corr"]
+FINAL_ARRAYS = ["xi", "stiffness", "q"]
 
 
 def test_round_trip_is_bit_identical(tmp_path):
@@ -137,7 +146,7 @@ def test_round_trip_is_bit_identical(tmp_path):
         assert r.index == s.index and r.cost == s.cost and r.events == s.events and r.draws == s.draws
         _assert_same_dicts_of_arrays(r.extras, s.extras)
     for r, s in [(back.final, run.final), *zip(back.evaluations.values(), run.evaluations.values())]:
-        _assert_same_arrays(r, s, ["xi", "stiffness"])
+        _assert_same_arrays(r, s, FINAL_ARRAYS)
         assert r.cost == s.cost and r.events == s.events and r.draws == s.draws
         _assert_same_dicts_of_arrays(r.extras, s.extras)
     assert list(back.evaluations) == ["constant_50"]
@@ -159,6 +168,8 @@ def test_layout_is_readable_with_plain_h5py(tmp_path):
         g = f["round_001"]
         assert g["xi_nc"].compression == "gzip" and g["xi_nc"].shuffle
         assert np.array_equal(g["oracle_force"][()], run.rounds[1].oracle_force_n)
+        assert g["q_corr"].shape == (520, 9) and g["q_corr"].attrs["units"] == "rad, rad, rad, rad, rad, rad, rad, m, m"
+        assert f["final/q"].shape == f["evaluations/constant_50/q"].shape == (520, 9)
         assert g["segment"].dtype == np.int8
         assert list(g["segment"].attrs["code_names"]) == list(SEGMENTS)
         assert g.attrs["cost"] == run.rounds[1].cost["total"] and g.attrs["cost_c_y"] == run.rounds[1].cost["c_y"]
@@ -232,6 +243,26 @@ def test_run_file_missing_a_dataset_is_reported_damaged(tmp_path):
         read_run(path)
 
 
+def as_schema_2(path):
+    """Turn a run file into what a pastil of schema 2 wrote: no joint positions; returns ``path``."""
+    with h5py.File(path, "a") as f:
+        f.attrs["schema_version"] = 2
+        for group in [f[k] for k in f if k.startswith("round_")] + [f["final"], *f.get("evaluations", {}).values()]:
+            for name in ("q_nc", "q_corr", "q"):
+                if name in group:
+                    del group[name]
+    return path
+
+
+def test_a_file_of_schema_2_reads_with_no_joint_positions_and_everything_else(tmp_path):
+    run = synthetic_run(n_rounds=2)
+    back = read_run(as_schema_2(write_run(tmp_path / "run.h5", run)))
+    assert [(r.q_nc, r.q_corr) for r in back.rounds] == [(None, None)] * 2
+    assert back.final.q is None and back.evaluations["constant_50"].q is None
+    _assert_same_arrays(back.rounds[1], run.rounds[1], ROUND_ARRAYS[:-2])
+    assert "schema 2" in summary(tmp_path / "run.h5")
+
+
 def test_costs_table_equals_the_attributes(tmp_path):
     paths = [write_run(tmp_path / f"s{s}.h5", synthetic_run(seed=s)) for s in (0, 1)]
     df = costs_table(paths)
@@ -277,6 +308,7 @@ def test_size_of_a_15_round_run_at_520_samples(tmp_path):
     (dict(segment=np.full((520, 6), 1.5)), r"segment must hold integer codes"),
     (dict(w_k=np.zeros((3, 3))), r"w_k must have shape \(25, 3\), got \(3, 3\)"),
     (dict(extras={"a/b": np.zeros(3)}), r"extra name must be non-empty without '/'"),
+    (dict(q_nc=np.zeros((520, 7))), r"q_nc must have shape \(520, 9\), got \(520, 7\)"),
 ])
 def test_round_record_refuses_bad_shapes_and_names(change, message):
     rnd = synthetic_run(n_rounds=1, final=False).rounds[0]
@@ -320,12 +352,12 @@ def test_partial_readers_give_what_read_run_gives(tmp_path):
         assert r.index == i and r.cost == s.cost and r.events == s.events and r.draws == s.draws
         _assert_same_dicts_of_arrays(r.extras, s.extras)
     final = read_final(path)
-    _assert_same_arrays(final, whole.final, ["xi", "stiffness"])
+    _assert_same_arrays(final, whole.final, FINAL_ARRAYS)
     assert final.cost == whole.final.cost and final.events == whole.final.events == (("contact_begin", 0.79),)
     _assert_same_dicts_of_arrays(final.extras, whole.final.extras)
     evaluations = read_evaluations(path)
     assert list(evaluations) == ["constant_50"]
-    _assert_same_arrays(evaluations["constant_50"], whole.evaluations["constant_50"], ["xi", "stiffness"])
+    _assert_same_arrays(evaluations["constant_50"], whole.evaluations["constant_50"], FINAL_ARRAYS)
 
 
 def test_partial_readers_refuse_what_the_run_lacks(tmp_path):

@@ -55,13 +55,14 @@ def test_api_reference_documents_the_modules(html):
 
 
 def test_gallery_shows_every_promised_figure_of_the_reproduction(html):
-    from analysis.catalog import FIGURES, GALLERY
+    from analysis.catalog import FIGURES, GALLERY, REPLAYS
 
     text = (html / "gallery.html").read_text()
     assert text.count("<table") == 1 and text.count("<tr") == 1 + len(GALLERY)  # the catalog, as a table
     assert len(re.findall(r'<img[^>]+src="[^"]+\.png"', text)) == len(FIGURES)
     assert [n for n in re.findall(r"<strong>Fig\. ([0-9A-Z]+\.\d+)</strong>", text)] == list(FIGURES)
     assert "Not found under" not in text
+    assert len(re.findall(r'<img[^>]+src="[^"]+\.gif"', text)) == len(REPLAYS) and "No replay under" not in text
 
 
 def test_offline_analysis_reads_the_whole_reproduction_sweep(html, reproduction):

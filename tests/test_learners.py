@@ -162,3 +162,15 @@ def test_bad_triples_are_refused(name, setup):
         make_learner(name).update(t, ref, bad, corr, policy)
     with pytest.raises(ValueError, match="shape"):
         make_learner(name).update(t, ref, nc[:-1], corr, policy)
+
+
+def test_a_learner_that_forgets_its_loaded_state_is_caught_by_the_checker():
+    from pastil.learning.ha_pastil import HaPastil
+
+    class Forgetful(HaPastil):
+        def load_state(self, state):
+            pass  # continues as if no round had been seen: Table 3.2's previous segments are lost
+
+    with pytest.raises(CheckError, match="round 1: a learner loaded with the state after round 0 differs in .*"
+                                         "prev_segment"):
+        check_learner(Forgetful)

@@ -299,3 +299,23 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):
     assert "1 of the sweep's 3 runs have no complete file and are left out: runs/push_pastil_default_seed000.h5" in err
     table = (tmp_path / "figures" / "table_5_1.md").read_text()
     assert [row.split(" | ")[:2] for row in table.splitlines()[2:]] == [["| ha-pastil", "2"]]
+
+
+def test_a_file_written_before_a_setting_existed_counts_as_made_with_its_default():
+    from pastil import config as cfgmod
+    from pastil.dataset import same_config
+    from pastil.run_config import resolve_config
+
+    def stored(**assign):
+        cfg = resolve_config("push", "pastil", assignments=[f"{k}={v}" for k, v in assign.items()])
+        return json.loads(json.dumps(cfgmod.to_dict(cfg) | {"task_name": "push", "learner_name": "pastil"}))
+
+    wanted, old = stored(), stored()
+    del old["teacher"], old["controller"]["damping_ratio"]  # an older pastil had neither setting
+    assert same_config(old, wanted, "push", "pastil")
+    # ... but not when the run asks for another value of the missing setting, or the file has a setting it lacks
+    assert not same_config(old, stored(**{"controller.damping_ratio": 0.5}), "push", "pastil")
+    removed = dict(wanted)
+    del removed["teacher"]
+    assert not same_config(wanted, removed, "push", "pastil")
+    assert not same_config(old | {"rounds": 3}, wanted, "push", "pastil")

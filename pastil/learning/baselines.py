@@ -65,6 +65,11 @@ class PositionOnly:
         m = np.empty((0, 6)) if self._consistency is None else self._consistency.copy()
         return {**self._history.state(), "consistency": m}
 
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self._history.load_state(state)
+        m = np.asarray(state["consistency"], dtype=float)
+        self._consistency = None if m.size == 0 else m.copy()
+
 
 @dataclass(frozen=True)
 class MeanVarConfig:
@@ -124,3 +129,7 @@ class MeanVar:
     def state(self) -> dict[str, np.ndarray]:
         data = np.stack(self._database) if self._database else np.empty((0, 0, 6))
         return {**self._history.state(), "database": data}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self._history.load_state(state)
+        self._database = [np.array(entry, dtype=float) for entry in np.asarray(state["database"])]

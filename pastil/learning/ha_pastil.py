@@ -63,3 +63,6 @@ class HaPastil:
 
     def state(self) -> dict[str, np.ndarray]:
         return self._history.state()
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self._history.load_state(state)

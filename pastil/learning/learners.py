@@ -47,6 +47,9 @@ class Learner(Protocol):
 
     def state(self) -> dict[str, np.ndarray]: ...
 
+    # Optional: ``load_state(state)`` makes a fresh learner continue from what ``state()`` returned (a run file's
+    # ``learner_state``), so that teaching can go on from a saved run. A learner without it cannot be continued.
+
 
 def round_errors(
     t_s: np.ndarray, xi_ref: np.ndarray, xi_nc: np.ndarray, xi_corr: np.ndarray, none_threshold_m: float
@@ -82,6 +85,11 @@ class SegmentHistory:
     def state(self) -> dict[str, np.ndarray]:
         """``{"prev_segment": int8 (T, 6)}``, empty (0, 6) before the first round."""
         return {"prev_segment": np.empty((0, 6), np.int8) if self._previous is None else self._previous.copy()}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from what :meth:`state` returned."""
+        previous = np.asarray(state["prev_segment"])
+        self._previous = None if previous.size == 0 else previous.astype(np.int8)
 
 
 def make_update(

@@ -50,3 +50,6 @@ class Pastil:
 
     def state(self) -> dict[str, np.ndarray]:
         return self._history.state()
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self._history.load_state(state)

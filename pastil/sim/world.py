@@ -71,6 +71,7 @@ class RobotState(NamedTuple):
     jacobian : (6, 7) geometric Jacobian of the control frame, linear rows first.
     mass_matrix : (7, 7) joint-space inertia M(q), or None if not requested.
     bias : (7,) gravity + Coriolis/centrifugal torques, inverse dynamics at q̈ = 0, N·m.
+    q9 : (9,) all nine movable DOFs: the arm's joints (rad; ``q`` is a view of them), then the two fingers (m).
     """
 
     q: np.ndarray
@@ -81,6 +82,7 @@ class RobotState(NamedTuple):
     jacobian: np.ndarray
     mass_matrix: np.ndarray | None
     bias: np.ndarray
+    q9: np.ndarray
 
 
 def _checked_dofs(q) -> list[float]:
@@ -126,6 +128,31 @@ def require_display() -> None:
         raise NoDisplayError(problem)
 
 
+class Camera(NamedTuple):
+    """A camera of :meth:`World.camera`: what PyBullet's renderer is given, and the projection of points onto its
+    images.
+
+    Attributes
+    ----------
+    view : (4, 4) world to eye coordinates (OpenGL convention, acting on column vectors).
+    projection : (4, 4) eye to clip coordinates.
+    width, height : image size, pixels.
+    """
+
+    view: np.ndarray
+    projection: np.ndarray
+    width: int
+    height: int
+
+    def pixels(self, points_m) -> np.ndarray:
+        """Image coordinates (N, 2) (column, row; the top-left pixel's centre at (0.5, 0.5)) of world points (N, 3)
+        m, as :meth:`World.image` draws them: normalised device coordinates scaled to the image, rows downward."""
+        points = np.asarray(points_m, dtype=float).reshape(-1, 3)
+        clip = np.column_stack([points, np.ones(len(points))]) @ (self.projection @ self.view).T
+        ndc = clip[:, :2] / clip[:, 3:]
+        return np.column_stack([(ndc[:, 0] + 1.0) / 2.0 * self.width, (1.0 - ndc[:, 1]) / 2.0 * self.height])
+
+
 class World:
     """A PyBullet world with the Panda, a floor and the boxes a task adds.
 
@@ -144,7 +171,7 @@ class World:
         ignore them, so the controller does not compensate them, as in the thesis's Gazebo simulator.
     visuals : bool, optional
         Load the robot's visual meshes (default: with the GUI only). They take no part in the physics, so a world
-        without them simulates bit for bit the same, and builds in a fifth of the time; :meth:`render` needs them.
+        without them simulates bit for bit the same, and builds in a fifth of the time; :meth:`image` needs them.
     """
 
     def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
@@ -230,21 +257,42 @@ class World:
         """Whether the two bodies touch after the last step."""
         return len(p.getContactPoints(body_a, body_b, physicsClientId=self._c)) > 0
 
-    def render(self, target_m, distance_m: float, yaw_deg: float, pitch_deg: float, width: int = 640,
-               height: int = 480) -> np.ndarray:
-        """An RGB image (height, width, 3) uint8 of the scene from a camera orbiting ``target_m``.
-
-        PyBullet's TinyRenderer (CPU, works in DIRECT mode), vertical field of view 50°.
-        """
-        if not self.visuals:
-            raise ValueError("this world was built without the robot's visual meshes; build it with visuals=True "
-                             "to render")
+    def camera(self, target_m, distance_m: float, yaw_deg: float, pitch_deg: float, width: int = 640,
+               height: int = 480) -> Camera:
+        """The camera orbiting ``target_m`` at ``distance_m`` (z up, no roll), vertical field of view 50°, for
+        :meth:`image`, and for projecting points onto its images (:meth:`Camera.pixels`)."""
         c = self._c
         view = p.computeViewMatrixFromYawPitchRoll([float(x) for x in target_m], float(distance_m), float(yaw_deg),
                                                    float(pitch_deg), 0.0, 2, physicsClientId=c)
         projection = p.computeProjectionMatrixFOV(50.0, width / height, 0.05, 10.0, physicsClientId=c)
-        image = p.getCameraImage(width, height, view, projection, renderer=p.ER_TINY_RENDERER, physicsClientId=c)
-        return np.reshape(np.asarray(image[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+        # PyBullet's matrices are OpenGL's, column-major: read in Fortran order they act on column vectors.
+        return Camera(np.reshape(view, (4, 4), order="F"), np.reshape(projection, (4, 4), order="F"), int(width),
+                      int(height))
+
+    def image(self, camera: Camera) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the scene through ``camera``.
+
+        PyBullet's TinyRenderer (CPU, works in DIRECT mode); it draws the visual meshes, so the world needs them.
+        """
+        if not self.visuals:
+            raise ValueError("this world was built without the robot's visual meshes; build it with visuals=True "
+                             "to render")
+        w, h = camera.width, camera.height
+        image = p.getCameraImage(w, h, camera.view.ravel(order="F").tolist(),
+                                 camera.projection.ravel(order="F").tolist(), renderer=p.ER_TINY_RENDERER,
+                                 physicsClientId=self._c)
+        return np.reshape(np.asarray(image[2], dtype=np.uint8), (h, w, 4))[:, :, :3]
+
+    def render(self, target_m, distance_m: float, yaw_deg: float, pitch_deg: float, width: int = 640,
+               height: int = 480) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the scene from a camera orbiting ``target_m``
+        (:meth:`camera`, :meth:`image`)."""
+        return self.image(self.camera(target_m, distance_m, yaw_deg, pitch_deg, width, height))
+
+    def place_body(self, body: int, position_m) -> None:
+        """Teleport a body's base to ``position_m`` (3,) m, keeping its orientation; no physics step is taken."""
+        orientation = p.getBasePositionAndOrientation(body, physicsClientId=self._c)[1]
+        p.resetBasePositionAndOrientation(body, [float(x) for x in position_m], orientation, physicsClientId=self._c)
 
     # -- robot ----------------------------------------------------------------------------------------------
     def set_gripper(self, width_m: float) -> None:
@@ -263,6 +311,13 @@ class World:
             p.resetJointState(self.robot, j, float(qj), 0.0, physicsClientId=self._c)
         for j in panda.FINGER_JOINTS:
             p.resetJointState(self.robot, j, 0.02, 0.0, physicsClientId=self._c)
+        self._ee_pos = None
+
+    def reset_joints(self, q9) -> None:
+        """Teleport all nine movable DOFs (the arm's joints in rad, then the fingers in m) to ``q9`` at rest, e.g. a
+        logged configuration to replay; no physics step is taken."""
+        for j, qj in zip(_DOFS, _checked_dofs(np.asarray(q9, dtype=float).tolist())):
+            p.resetJointState(self.robot, j, qj, 0.0, physicsClientId=self._c)
         self._ee_pos = None
 
     def inverse_kinematics(self, pos, quat_xyzw, rest_q7, iterations: int = 20, tol_m: float = 1e-5) -> np.ndarray:
@@ -313,7 +368,9 @@ class World:
         M = np.array(self.mass_matrix_of(q9))[:7, :7] if mass_matrix else None
         bias = np.array(p.calculateInverseDynamics(r, q9, dq9, _ZEROS9, physicsClientId=c)[:7])
         self._ee_pos = link[4]
-        return RobotState(np.array(q9[:7]), dq, np.array(link[4]), np.array(link[5]), jac.dot(dq), jac, M, bias)
+        # The arm's q is a view of all nine, so that logging the fingers as well costs no array.
+        joints = np.array(q9)
+        return RobotState(joints[:7], dq, np.array(link[4]), np.array(link[5]), jac.dot(dq), jac, M, bias, joints)
 
     def mass_matrix_of(self, q9) -> list:
         """PyBullet's joint-space mass matrix (9, 9) at the nine movable DOFs ``q9``; other lengths are refused."""

@@ -23,7 +23,7 @@ from typing import Callable, Iterator
 
 import h5py
 
-from pastil.dataset import open_run, write_run
+from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError
 from pastil.provenance import remove_stale_partials
 from pastil.sweep import manifest as mf
@@ -107,8 +107,8 @@ def _file_state(path: Path, spec: RunSpec) -> str:
         return "redo"  # truncated, or still marked open by a writer that was killed
     try:
         with open_run(path) as f:
-            same = (json.loads(f.attrs["config"]) == spec.stored_config and int(f.attrs["seed"]) == spec.seed
-                    and str(f.attrs["variant"]) == spec.variant)
+            same = (same_config(json.loads(f.attrs["config"]), spec.stored_config, spec.task, spec.learner)
+                    and int(f.attrs["seed"]) == spec.seed and str(f.attrs["variant"]) == spec.variant)
     except (DataFileError, KeyError, ValueError):
         return "other"
     return "complete" if same else "other"
