@@ -53,11 +53,14 @@ def _analysis(module: str):
 
 
 def _check_gui(args: argparse.Namespace) -> None:
-    """``--gui`` without a display fails here, in one line, before any progress is drawn."""
+    """``--gui`` without a display fails here, in one line, before any progress is drawn; so does ``--speed``
+    without ``--gui``, which it would not pace."""
     if args.gui:
         from pastil.sim.world import require_display
 
         require_display()
+    elif getattr(args, "speed", None) is not None:
+        raise ValueError("--speed paces the GUI; give it with --gui")
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
@@ -131,6 +134,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             args.task, args.learner, seed=seed, out_dir=args.out, variant=args.variant, profile=args.profile,
             rounds=args.rounds,
             toml_path=args.config, assignments=args.set, force=args.force, progress=progress, gui=args.gui,
+            speed=1.0 if args.speed is None else args.speed,
         )
     finally:
         progress.close()
@@ -375,7 +379,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=DEFAULT_OUT / "runs",
                      help=_out_help("output folder", DEFAULT_OUT / "runs"))
     run.add_argument("--force", action="store_true", help="overwrite an existing run file")
-    run.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
+    run.add_argument("--gui", action="store_true",
+                     help="watch the run in one PyBullet window: the camera on the task, the reference, the "
+                          "stiffness and the teacher's force drawn (needs a display; the data are the same)")
+    run.add_argument("--speed", type=float, metavar="X",
+                     help="with --gui: simulated seconds per wall-clock second, e.g. 2 for twice real time, 0 or inf "
+                          "for as fast as it goes (default: 1, real time)")
     run.set_defaults(func=_cmd_run)
 
     config = command("config", "Print the configuration a run would use: every key with its value, default and "

@@ -7,16 +7,15 @@ the frames show what the run recorded. Only the bodies' positions are logged, no
 that turned while it was pushed is drawn at its logged position in its initial orientation.
 
 PyBullet's TinyRenderer takes each frame through a camera of :meth:`pastil.sim.world.World.camera`, the one the
-scene figures use (:mod:`pastil.studies.scenes`), aimed closer at each task's action (:data:`TASK_VIEWS`), and
-Pillow draws the overlays in the same projection (:meth:`pastil.sim.world.Camera.pixels`; PyBullet's debug lines
-do not reach TinyRenderer's images):
+scene figures use (:mod:`pastil.studies.scenes`), aimed closer at each task's action
+(:data:`pastil.views.TASK_VIEWS`, which the live GUI aims at too), and Pillow draws the overlays in the same
+projection (:meth:`pastil.sim.world.Camera.pixels`; PyBullet's debug lines do not reach TinyRenderer's images):
 
 - the reference ξ_ref as a blue line, and the executed path so far in orange (drawn over the bodies);
-- the teacher's force on the end effector, in a corrected execution, as a magenta arrow (:data:`FORCE_M_PER_N`,
-  at most :data:`FORCE_MAX_M`), its magnitude in the caption;
-- the stiffness as three axes through the end effector along world X, Y and Z, longer and redder the stiffer, on a
-  log scale from green at the run's lower stiffness bound to red at its upper one (the thesis's Appendix G.5
-  coloured its spheres from green to red);
+- the teacher's force on the end effector, in a corrected execution, as a magenta arrow
+  (:func:`pastil.views.force_tips`), its magnitude in the caption;
+- the stiffness as three axes through the end effector along world X, Y and Z, longer and redder the stiffer
+  (:func:`pastil.views.stiffness_axes`, the same as the live GUI's);
 - a caption (task, learner, seed, execution, time) and a legend.
 
 The animation is a GIF (Pillow), or an MP4 where the optional ``imageio-ffmpeg`` is installed.
@@ -38,8 +37,9 @@ from pastil.policy import PolicyConfig
 from pastil.provenance import ensure_writable
 from pastil.sim.world import Camera, World
 from pastil.tasks.base import Task
+from pastil.views import FORCE_RGB, PATH_RGB, REFERENCE_RGB, SOFT_RGB, STIFF_RGB, force_tips, stiffness_axes, task_view
 
-__all__ = ["EXECUTIONS", "FRAME_PERIOD_S", "TASK_VIEWS", "Replay", "read_replay", "frames", "render", "default_output"]
+__all__ = ["EXECUTIONS", "FRAME_PERIOD_S", "Replay", "read_replay", "frames", "render", "default_output"]
 
 #: What ``--execution`` names: a round's execution without (``nc``) or with (``corr``) the teacher, or the final one.
 EXECUTIONS = ("nc", "corr", "final")
@@ -47,27 +47,6 @@ EXECUTIONS = ("nc", "corr", "final")
 FRAME_PERIOD_S = 0.1
 #: Size of one panel, pixels.
 PANEL_WIDTH, PANEL_HEIGHT = 320, 240
-#: Each task's camera, as :meth:`pastil.sim.world.World.camera` takes it: (target m, distance m, yaw deg, pitch deg).
-#: A task not listed (a plugin's) gets :data:`DEFAULT_VIEW`.
-TASK_VIEWS = {
-    "push": ((0.6, 0.0, 0.4), 1.1, 60.0, -30.0),
-    "lift": ((0.45, 0.0, 0.4), 1.0, 45.0, -25.0),
-    "reuse": ((0.6, 0.0, 0.45), 1.2, 90.0, -40.0),
-}
-#: The workspace in front of the robot.
-DEFAULT_VIEW = ((0.5, 0.0, 0.4), 1.3, 60.0, -30.0)
-#: Length of the force arrow per newton, m: the oracles' corrections are mostly a few newtons.
-FORCE_M_PER_N = 0.01
-#: The longest force arrow, m.
-FORCE_MAX_M = 0.25
-#: Half-length of a stiffness axis at the run's lower and upper stiffness bound, m.
-AXIS_HALF_M = (0.03, 0.15)
-
-_REFERENCE_RGB = (30, 60, 200)
-_PATH_RGB = (255, 140, 0)
-_FORCE_RGB = (220, 0, 220)
-_SOFT_RGB, _STIFF_RGB = np.array([0, 190, 0]), np.array([230, 0, 0])
-
 
 @dataclass(frozen=True)
 class Replay:
@@ -177,18 +156,6 @@ def _frame_samples(t_s: np.ndarray) -> np.ndarray:
     return np.arange(0, t_s.size, max(1, int(round(FRAME_PERIOD_S / period))))
 
 
-def _axis_segments(position_m: np.ndarray, stiffness: np.ndarray, bounds: tuple[float, float]):
-    """The stiffness axes: world end points (T, 3 axes, 2 ends, 3) and colours (T, 3, 3) uint8."""
-    lo, hi = bounds
-    # on a log scale: the bounds span two decades, and a learned profile mostly stays in the lowest
-    share = np.clip(np.log(stiffness / lo) / np.log(hi / lo), 0.0, 1.0)  # (T, 3)
-    half = AXIS_HALF_M[0] + (AXIS_HALF_M[1] - AXIS_HALF_M[0]) * share
-    offsets = half[:, :, None] * np.eye(3)[None]  # (T, axis, xyz)
-    ends = position_m[:, None, None, :] + np.stack([-offsets, offsets], axis=2)
-    colours = np.rint(_SOFT_RGB + share[..., None] * (_STIFF_RGB - _SOFT_RGB)).astype(np.uint8)
-    return ends, colours
-
-
 def frames(replay: Replay, width: int = PANEL_WIDTH, height: int = PANEL_HEIGHT) -> list[Image.Image]:
     """The animation of one execution: a Pillow RGB image per :data:`FRAME_PERIOD_S`, overlays drawn.
 
@@ -198,7 +165,7 @@ def frames(replay: Replay, width: int = PANEL_WIDTH, height: int = PANEL_HEIGHT)
     shown = _frame_samples(replay.t_s)
     with World(visuals=True, robot_model=replay.robot_model) as world:
         scene = replay.task.build(world, replay.draws)
-        camera = world.camera(*TASK_VIEWS.get(replay.task.name, DEFAULT_VIEW), width, height)
+        camera = world.camera(*task_view(replay.task.name), width, height)
         images = []
         for k in shown:
             world.reset_joints(replay.q[k])
@@ -213,25 +180,24 @@ def _overlaid(replay: Replay, camera: Camera, shown: np.ndarray, images: list[np
     font = ImageFont.load_default(size=11)
     reference = [tuple(p) for p in camera.pixels(replay.reference_m)]
     path = camera.pixels(replay.position_m)
-    ends, colours = _axis_segments(replay.position_m, replay.stiffness_n_per_m, replay.stiffness_bounds_n_per_m)
+    ends, colours = stiffness_axes(replay.position_m, replay.stiffness_n_per_m, replay.stiffness_bounds_n_per_m)
     ends_px = camera.pixels(ends.reshape(-1, 3)).reshape(*ends.shape[:3], 2)
     tips = magnitude = None
     if replay.force_n is not None:
         magnitude = np.linalg.norm(replay.force_n, axis=1)
-        scale = np.minimum(FORCE_M_PER_N, FORCE_MAX_M / np.maximum(magnitude, 1e-9))
-        tips = camera.pixels(replay.position_m + scale[:, None] * replay.force_n)
+        tips = camera.pixels(force_tips(replay.position_m, replay.force_n))
     title = f"{replay.task.name} / {replay.learner} / seed {replay.seed}"
     out = []
     for k, rgb in zip(shown, images):
         image = Image.fromarray(rgb)
         draw = ImageDraw.Draw(image, "RGBA")
-        draw.line(reference, fill=_REFERENCE_RGB, width=2)
+        draw.line(reference, fill=REFERENCE_RGB, width=2)
         if k:
-            draw.line([tuple(p) for p in path[: k + 1]], fill=_PATH_RGB, width=2)
+            draw.line([tuple(p) for p in path[: k + 1]], fill=PATH_RGB, width=2)
         for axis in range(3):
             draw.line([tuple(p) for p in ends_px[k, axis]], fill=tuple(int(c) for c in colours[k, axis]), width=3)
         if tips is not None:
-            _arrow(draw, path[k], tips[k], _FORCE_RGB)
+            _arrow(draw, path[k], tips[k], FORCE_RGB)
         draw.rectangle((0, 0, camera.width, 29), fill=(255, 255, 255, 170))
         draw.text((4, 2), title, fill=(0, 0, 0), font=font)
         force = "" if magnitude is None else f"   F = {magnitude[k]:.1f} N"
@@ -259,9 +225,9 @@ def _arrow(draw, start, end, fill) -> None:
 def _legend(draw, font, width: int, height: int, bounds: tuple[float, float], *, with_force: bool) -> None:
     """One line at the bottom: each overlay's name in its colour."""
     draw.rectangle((0, height - 15, width, height), fill=(255, 255, 255, 170))
-    items = [("reference", _REFERENCE_RGB), ("executed", _PATH_RGB)]
-    items += [("force", _FORCE_RGB)] if with_force else []
-    items += [(f"K {bounds[0]:g}", tuple(_SOFT_RGB)), (f"- {bounds[1]:g} N/m", tuple(_STIFF_RGB))]
+    items = [("reference", REFERENCE_RGB), ("executed", PATH_RGB)]
+    items += [("force", FORCE_RGB)] if with_force else []
+    items += [(f"K {bounds[0]:g}", tuple(SOFT_RGB)), (f"- {bounds[1]:g} N/m", tuple(STIFF_RGB))]
     x = 4
     for text, fill in items:
         draw.text((x, height - 14), text, fill=tuple(int(c) for c in fill), font=font)

@@ -5,11 +5,13 @@ the teacher's corrections (the task's oracle unless another teacher is set: :mod
 update; the new weights. The round's random draws (the box's mass) are made once and used for both executions, so
 their difference is the correction alone (section 3.2, Appendix B).
 Every execution rebuilds its world from scratch, so the same configuration and seed give bit-identical data in any
-process.
+process, and watched in the GUI or not (:mod:`pastil.viewer`: one window for the whole run, each execution rebuilt
+in it).
 """
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +31,7 @@ from pastil.run_config import RunConfig, resolve_config
 from pastil.sim.world import World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
+from pastil.viewer import Viewer, check_speed
 
 
 @dataclass(frozen=True)
@@ -47,14 +50,18 @@ class Execution:
 
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
-                 cfg: RunConfig, *, gui: bool = False, label: str = "") -> Execution:
+                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "") -> Execution:
     """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
-    under ``cfg``'s controller.
+    under ``cfg``'s controller; with a ``viewer``, in its window, which shows it labelled ``label``.
 
     An unstable simulation is re-raised with ``label`` (which round, which execution) in its reason.
     """
-    with World(gui=gui, dt_s=cfg.control_dt_s, robot_model=cfg.robot_model) as world:
+    window = None if viewer is None else viewer.window
+    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=window) as world:
         scene = task.build(world, draws)
+        if viewer is not None:
+            scene.watchers.append(viewer.watch(world, task.name, label, reference, stiffness,
+                                               cfg.stiffness_bounds_n_per_m))
         try:
             record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
                              force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies,
@@ -87,13 +94,16 @@ def check_seed(seed) -> None:
 
 
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",
-                   progress: Callable[[str, int, int], None] | None = None, gui: bool = False) -> RunRecord:
+                   progress: Callable[[str, int, int], None] | None = None,
+                   viewer: Viewer | None = None) -> RunRecord:
     """Run Algorithm 1 and return its record (nothing is written here; see :func:`pastil.dataset.write_run`).
 
     Parameters
     ----------
     progress : callable, optional
         ``progress(stage, round_index, rounds)`` before each execution (stage: 'nc', 'corr', 'final', ...).
+    viewer : pastil.viewer.Viewer, optional
+        Show every execution in its window (the data are the same without it).
     """
     check_seed(seed)
     task = make_task(task_name, cfg.task)
@@ -107,7 +117,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
                                        config=cfg.policy)
     w_k0, w_p0 = policy.w_k.copy(), policy.w_p.copy()
     note = progress or (lambda stage, i, n: None)
-    kw = dict(gui=gui)
+    kw = dict(viewer=viewer)
     k_max = cfg.policy.stiffness_max_n_per_m
 
     rounds = []
@@ -181,14 +191,20 @@ def _rescue(record: RunRecord, path: Path) -> Path | None:
 
 def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: str = "default",
                 profile: str = "default", rounds: int | None = None, toml_path=None, assignments=(),
-                force: bool = False, progress=None, gui: bool = False) -> tuple[Path, RunRecord]:
-    """Resolve the configuration, run Algorithm 1 and write the run file; return its path and the record."""
+                force: bool = False, progress=None, gui: bool = False, speed: float = 1.0) -> tuple[Path, RunRecord]:
+    """Resolve the configuration, run Algorithm 1 and write the run file; return its path and the record.
+
+    With ``gui``, the run is watched in one window (:class:`pastil.viewer.Viewer`) at ``speed`` simulated seconds
+    per wall-clock second (0 or ``inf``: as fast as it goes), opened once everything else has been checked.
+    """
     check_seed(seed)  # before anything is simulated
+    check_speed(speed)
     cfg = resolve_config(task, learner, variant, profile=profile, toml_path=toml_path, assignments=assignments,
                          rounds=rounds)
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)
-    record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, gui=gui)
+    with Viewer(speed) if gui else contextlib.nullcontext() as viewer:
+        record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, viewer=viewer)
     try:
         return write_run(path, record, force=force), record
     except (OSError, OutputExistsError) as exc:  # e.g. a full disk, or another process wrote the file meanwhile

@@ -16,10 +16,11 @@ from PIL import Image
 import pastil.render
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
-from pastil.render import PANEL_HEIGHT, PANEL_WIDTH, TASK_VIEWS, frames, read_replay
+from pastil.render import PANEL_HEIGHT, PANEL_WIDTH, frames, read_replay
 from pastil.run import resolve_config, run_experiment, run_file_name
 from pastil.sim.rotations import pose_from_position_quat
 from pastil.sim.world import World
+from pastil.views import REFERENCE_RGB, TASK_VIEWS
 from test_dataset import as_schema_2
 
 SCHEMA_1 = Path(__file__).parent / "data" / "schema1_lift_ha-pastil.h5"
@@ -70,7 +71,7 @@ def test_the_reference_is_drawn_where_the_camera_projects_it_and_the_camera_agre
         camera = world.camera(*TASK_VIEWS["push"], PANEL_WIDTH, PANEL_HEIGHT)
     projected = camera.pixels(replay.reference_m)
     # the reference's colour between the caption and the legend lies on the projected line, and along all of it
-    rows, cols = np.nonzero(np.all(image == pastil.render._REFERENCE_RGB, axis=2))
+    rows, cols = np.nonzero(np.all(image == REFERENCE_RGB, axis=2))
     inside = (rows >= 30) & (rows < PANEL_HEIGHT - 15)
     drawn = np.column_stack([cols[inside], rows[inside]]) + 0.5
     assert len(drawn) > 100

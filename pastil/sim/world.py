@@ -1,7 +1,8 @@
 """The simulated world: the only module that calls PyBullet for the robot and the scene.
 
-One PyBullet client per ``World`` (DIRECT unless ``gui``), a floor at z = 0 and the Panda with a fixed base at
-the origin: pybullet_data's ``franka_panda/panda.urdf`` or the same robot with other dynamic parameters
+One PyBullet client per ``World`` (DIRECT unless ``gui``), or a world rebuilt in the client of a
+:class:`GuiWindow` that outlives it; a floor at z = 0 and the Panda with a fixed base at the origin:
+pybullet_data's ``franka_panda/panda.urdf`` or the same robot with other dynamic parameters
 (:mod:`pastil.sim.robot_model`). Everything leaves this module as plain numpy arrays in the conventions of
 :mod:`pastil.sim.rotations` (xyzw quaternions, 7-DOF arm vectors).
 
@@ -13,6 +14,7 @@ movable DOFs passed to the model calls, whose arm block is then sliced (``calcul
 
 from __future__ import annotations
 
+import contextlib
 import os
 from typing import NamedTuple
 
@@ -153,14 +155,78 @@ class Camera(NamedTuple):
         return np.column_stack([(ndc[:, 0] + 1.0) / 2.0 * self.width, (1.0 - ndc[:, 1]) / 2.0 * self.height])
 
 
+class GuiWindow:
+    """One PyBullet GUI window, whose client outlives the worlds built in it (``World(window=...)``), and what is
+    drawn in it: the camera, debug lines and text.
+
+    PyBullet's side panels are hidden, and its own mouse picking is off: the force it applies to a dragged body is
+    nowhere to be read, so it would move the robot without a trace in the data. :class:`pastil.errors.NoDisplayError`
+    at once when there is no display to open the window on (:func:`display_problem`).
+    """
+
+    def __init__(self):
+        require_display()
+        self.client = p.connect(p.GUI)
+        for flag in (p.COV_ENABLE_GUI, p.COV_ENABLE_MOUSE_PICKING):
+            p.configureDebugVisualizer(flag, 0, physicsClientId=self.client)
+
+    def close(self) -> None:
+        """Close the window (idempotent)."""
+        if self.client is not None:
+            p.disconnect(physicsClientId=self.client)
+            self.client = None
+
+    def __enter__(self) -> "GuiWindow":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @contextlib.contextmanager
+    def drawing_paused(self):
+        """Stop drawing the scene for the duration: loading the robot's meshes while the window draws them takes
+        ten times longer."""
+        p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 0, physicsClientId=self.client)
+        try:
+            yield
+        finally:
+            p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1, physicsClientId=self.client)
+
+    def aim(self, target_m, distance_m: float, yaw_deg: float, pitch_deg: float) -> None:
+        """Point the window's camera at ``target_m`` from ``distance_m`` (yaw and pitch as :meth:`World.camera`)."""
+        p.resetDebugVisualizerCamera(float(distance_m), float(yaw_deg), float(pitch_deg),
+                                     [float(x) for x in target_m], physicsClientId=self.client)
+
+    def view(self) -> np.ndarray:
+        """The window camera's view matrix (4, 4), world to eye coordinates, as :attr:`Camera.view`."""
+        view = p.getDebugVisualizerCamera(physicsClientId=self.client)[2]
+        return np.reshape(view, (4, 4), order="F")
+
+    def clear(self) -> None:
+        """Remove every line and text drawn."""
+        p.removeAllUserDebugItems(physicsClientId=self.client)
+
+    def line(self, start_m, end_m, rgb, width: float = 2.0, replace: int = -1) -> int:
+        """Draw a segment from ``start_m`` to ``end_m`` (3,) m in ``rgb`` (3,) 0-255, ``width`` pixels; return its
+        id. With ``replace``, an id this returned, that segment is moved instead of another one added."""
+        return p.addUserDebugLine([float(x) for x in start_m], [float(x) for x in end_m],
+                                  [float(c) / 255.0 for c in rgb], float(width), replaceItemUniqueId=int(replace),
+                                  physicsClientId=self.client)
+
+    def text(self, text: str, position_m, rgb=(0, 0, 0), size: float = 1.2, replace: int = -1) -> int:
+        """Write ``text`` at ``position_m`` (3,) m, facing the camera; return its id (``replace`` as :meth:`line`)."""
+        return p.addUserDebugText(text, [float(x) for x in position_m], [float(c) / 255.0 for c in rgb], float(size),
+                                  replaceItemUniqueId=int(replace), physicsClientId=self.client)
+
+
 class World:
     """A PyBullet world with the Panda, a floor and the boxes a task adds.
 
     Parameters
     ----------
     gui : bool
-        Open the PyBullet GUI instead of the headless DIRECT client; :class:`pastil.errors.NoDisplayError` at once
-        when there is no display to open it on (:func:`display_problem`).
+        Open a PyBullet GUI window of its own (:class:`GuiWindow`) instead of the headless DIRECT client;
+        :class:`pastil.errors.NoDisplayError` at once when there is no display to open it on.
     gravity : float
         Gravity along world z, m/s² (PyBullet's default is zero).
     dt_s : float
@@ -172,19 +238,37 @@ class World:
     visuals : bool, optional
         Load the robot's visual meshes (default: with the GUI only). They take no part in the physics, so a world
         without them simulates bit for bit the same, and builds in a fifth of the time; :meth:`image` needs them.
+    window : GuiWindow, optional
+        Build the world in this window's client instead, after emptying it (``resetSimulation``), exactly as in a
+        client of its own, so that it simulates bit for bit the same; the window stays open when the world closes.
     """
 
     def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
-                 visuals: bool | None = None):
+                 visuals: bool | None = None, window: GuiWindow | None = None):
         model = _robot_model(robot_model)
-        if gui:
-            require_display()
+        if gui and window is not None:
+            raise ValueError("a world opens a GUI window of its own (gui=True) or is built in one (window=...), "
+                             "not both")
+        self._owned_window = GuiWindow() if gui else None
+        self.window = self._owned_window or window
         self.dt_s = float(dt_s)
-        self.visuals = gui if visuals is None else bool(visuals)
-        self._c = p.connect(p.GUI if gui else p.DIRECT)
+        self.visuals = self.window is not None if visuals is None else bool(visuals)
+        self._force = None
+        self._ee_pos = None
+        if self.window is None:
+            self._c = p.connect(p.DIRECT)
+            self._build(model, float(gravity))
+        else:
+            self._c = self.window.client
+            with self.window.drawing_paused():
+                p.resetSimulation(physicsClientId=self._c)
+                self._build(model, float(gravity))
+
+    def _build(self, model, gravity: float) -> None:
+        """Set up the engine and load the floor and the robot into the (empty) client, the same in every world."""
         c = self._c
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
-        p.setGravity(0.0, 0.0, float(gravity), physicsClientId=c)
+        p.setGravity(0.0, 0.0, gravity, physicsClientId=c)
         p.setTimeStep(self.dt_s, physicsClientId=c)
         self.floor = p.loadURDF("plane.urdf", physicsClientId=c)
         # The flag makes PyBullet use the file's inertias instead of estimating them from the collision meshes.
@@ -201,16 +285,16 @@ class World:
         p.setJointMotorControlArray(self.robot, _ARM, p.VELOCITY_CONTROL, forces=list(model.joint_friction_nm),
                                     physicsClientId=c)
         self.set_gripper(0.04)
-        self._force = None
-        self._ee_pos = None
         self.reset_arm(panda.HOME_Q7)
 
     # -- lifetime -------------------------------------------------------------------------------------------
     def close(self) -> None:
-        """Disconnect the client (idempotent)."""
-        if self._c is not None:
+        """Disconnect the client, unless it is a window's the world was built in (idempotent)."""
+        if self._owned_window is not None:
+            self._owned_window.close()
+        elif self._c is not None and self.window is None:
             p.disconnect(physicsClientId=self._c)
-            self._c = None
+        self._c = None
 
     def __enter__(self) -> "World":
         return self
@@ -375,6 +459,16 @@ class World:
     def mass_matrix_of(self, q9) -> list:
         """PyBullet's joint-space mass matrix (9, 9) at the nine movable DOFs ``q9``; other lengths are refused."""
         return p.calculateMassMatrix(self.robot, _checked_dofs(q9), physicsClientId=self._c)
+
+    def end_effector_position(self) -> np.ndarray:
+        """The control frame's position, (3,) m, at the current joint positions."""
+        link = p.getLinkState(self.robot, panda.EE_LINK, computeForwardKinematics=1, physicsClientId=self._c)
+        return np.array(link[4])
+
+    @property
+    def end_effector_force_n(self) -> np.ndarray | None:
+        """The force of :meth:`apply_end_effector_force`, (3,) N world frame, or None when there is none."""
+        return None if self._force is None else np.array(self._force)
 
     def apply_end_effector_force(self, f_world_n) -> None:
         """Apply ``f_world_n`` (3,) N at the control frame, world frame, at every step until changed (None clears)."""
