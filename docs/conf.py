@@ -37,8 +37,8 @@ napoleon_numpy_docstring = True
 # autodoc finds itself (duplicate object descriptions, e.g. pastil.sim.impedance.TaskModel).
 napoleon_use_ivar = True
 
-# attribution-preview/ and tuning/ hold generated tables kept beside results.md, not pages of the site.
-exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv", "attribution-preview", "tuning"]
+# attribution/ and tuning/ hold generated tables kept beside results.md, not pages of the site.
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv", "attribution", "tuning"]
 source_suffix = {".md": "myst-nb"}
 html_theme = "alabaster"
 html_title = "pastil"

@@ -100,35 +100,47 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
         print(f"\n== profile {name} ==", flush=True)
         written += _reproduce_profile(profile_folder(out, name), grid, out / "studies", force=force, workers=workers)
     if "default" in grids:
-        written += _replays(profile_folder(out, "default"), force=force)
+        written += _replays(profile_folder(out, "default"), force=force, workers=workers)
     return written
 
 
-def _replays(folder: Path, *, force: bool) -> list[Path]:
+def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:
     """Animate one run of each task of the sweep in ``folder`` (:data:`analysis.catalog.REPLAYS`), round 0 beside
-    the final execution; return the animations. A rerun keeps an animation made after its run file."""
+    the final execution, on ``workers`` processes; return the animations. A rerun keeps an animation made after its
+    run file."""
     from analysis.catalog import REPLAY_RUN, REPLAYS, replay_file
     from pastil.render import render
     from pastil.run import run_file_name
     from pastil.sweep import RUNS
+    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
 
     learner, variant, seed = REPLAY_RUN
     print(f"\nreplays of {learner} seed {seed}, round 0 beside the final execution:", flush=True)
+    runs = {task: (folder / RUNS / run_file_name(task, learner, variant, seed), replay_file(folder, task))
+            for task in REPLAYS}
+    todo = [task for task, (run, out) in runs.items() if run.is_file()
+            and (force or not out.is_file() or out.stat().st_mtime_ns < run.stat().st_mtime_ns)]
     written = []
-    for task in REPLAYS:
-        run, out = folder / RUNS / run_file_name(task, learner, variant, seed), replay_file(folder, task)
-        if not run.is_file():
-            print(f"  {task}: no replay, the sweep has no {run}", flush=True)
-            continue
-        if not force and out.is_file() and out.stat().st_mtime_ns >= run.stat().st_mtime_ns:
-            print(f"  {out} (made after its run file, kept)", flush=True)
-        else:
-            try:
-                print(f"  {render(run, compare=True, out=out)}", flush=True)
-            except PastilError as exc:  # a run file a pastil before schema 3 wrote, which the sweep kept
-                print(f"  {task}: no replay ({exc})", flush=True)
-                continue
-        written.append(out)
+    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
+        futures = {task: backend.executor.submit(render, runs[task][0], compare=True, out=runs[task][1])
+                   for task in todo}
+        try:
+            for task, (run, out) in runs.items():
+                if not run.is_file():
+                    print(f"  {task}: no replay, the sweep has no {run}", flush=True)
+                    continue
+                if task not in futures:
+                    print(f"  {out} (made after its run file, kept)", flush=True)
+                else:
+                    try:
+                        print(f"  {futures[task].result()}", flush=True)
+                    except PastilError as exc:  # a run file a pastil before schema 3 wrote, which the sweep kept
+                        print(f"  {task}: no replay ({exc})", flush=True)
+                        continue
+                written.append(out)
+        except BaseException:
+            backend.stop_now()
+            raise
     return written
 
 

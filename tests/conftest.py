@@ -15,13 +15,14 @@ limit_blas_threads()
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 #: Rounds of every run of the small reproduction: the quick preset's grid (every task, learner and ablation, two
-#: seeds) with short learning, so every figure and table has its data within a minute on two cores.
-SMOKE_ROUNDS = 3
+#: seeds) with short learning, so every figure and table has its data within a minute on two cores. Two rounds are
+#: the fewest with a learning curve (round 0, round 1, the final execution after two updates).
+SMOKE_ROUNDS = 2
 
 
 @pytest.fixture(scope="session")
 def reproduction(tmp_path_factory):
-    """``pastil reproduce --rounds 3`` in a temporary folder: (folder, what it printed)."""
+    """``pastil reproduce --rounds 2`` in a temporary folder: (folder, what it printed)."""
     from pastil.reproduce import reproduce
 
     out = tmp_path_factory.mktemp("reproduction")

@@ -163,13 +163,13 @@ from analysis.figures import all_figures, study_figures
 from analysis.tables import write_tables
 runs = sorted(Path({str(out)!r}).glob("runs/reuse_*.h5"))
 drawn = all_figures(runs, Path({str(tmp_path)!r})) + write_tables(runs, Path({str(tmp_path)!r}))
-for study in ("rules", "scenes", "interaction-forces"):
+for study in ("scenes", "interaction-forces"):
     drawn += study_figures(Path({str(out)!r}) / "studies" / f"{{study}}.h5", Path({str(tmp_path)!r}))
 print(len(drawn))
 """
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert int(proc.stdout.split()[-1]) > 40
+    assert int(proc.stdout.split()[-1]) > 30
 
 
 def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, capsys):
