@@ -11,6 +11,7 @@ one run of ours per task is replayed as an animation (:data:`analysis.catalog.RE
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -46,22 +47,32 @@ def _study_with_figures(name: str, out_dir: Path, *, force: bool = False) -> lis
 def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
     """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
     from pastil.provenance import remove_stale_partials
-    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
 
     remove_stale_partials(folder)
-    todo = [name for name in STUDIES if force or not _complete_study(folder / f"{name}.h5")]
-    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
-        futures = {name: backend.executor.submit(_study_with_figures, name, folder, force=True) for name in todo}
+    todo = {name: (_study_with_figures, (name, folder), {"force": True}) for name in STUDIES
+            if force or not _complete_study(folder / f"{name}.h5")}
+    with _on_pool(todo, workers) as futures:
+        for name in STUDIES:
+            print(f"study {name}: {STUDIES[name][1]}", flush=True)
+            if name not in futures:
+                # like the sweep, a rerun keeps what is complete and does the rest
+                print(f"  kept {folder / f'{name}.h5'}", flush=True)
+                continue
+            paths = futures[name].result()
+            written += paths
+            print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
+
+
+@contextlib.contextmanager
+def _on_pool(jobs: dict, workers: int | None):
+    """Submit ``jobs`` (name -> (function, args, kwargs)) to the sweep's kind of process pool and yield their
+    futures by name; an interruption (Ctrl-C, SIGTERM) or an error while they are awaited stops every worker."""
+    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
+
+    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(jobs), 1))) as backend:
+        futures = {name: backend.executor.submit(fn, *args, **kwargs) for name, (fn, args, kwargs) in jobs.items()}
         try:
-            for name in STUDIES:
-                print(f"study {name}: {STUDIES[name][1]}", flush=True)
-                if name not in futures:
-                    # like the sweep, a rerun keeps what is complete and does the rest
-                    print(f"  kept {folder / f'{name}.h5'}", flush=True)
-                    continue
-                paths = futures[name].result()
-                written += paths
-                print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
+            yield futures
         except BaseException:
             backend.stop_now()
             raise
@@ -112,35 +123,28 @@ def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:
     from pastil.render import render
     from pastil.run import run_file_name
     from pastil.sweep import RUNS
-    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
 
     learner, variant, seed = REPLAY_RUN
     print(f"\nreplays of {learner} seed {seed}, round 0 beside the final execution:", flush=True)
     runs = {task: (folder / RUNS / run_file_name(task, learner, variant, seed), replay_file(folder, task))
             for task in REPLAYS}
-    todo = [task for task, (run, out) in runs.items() if run.is_file()
-            and (force or not out.is_file() or out.stat().st_mtime_ns < run.stat().st_mtime_ns)]
+    todo = {task: (render, (run,), {"compare": True, "out": out}) for task, (run, out) in runs.items()
+            if run.is_file() and (force or not out.is_file() or out.stat().st_mtime_ns < run.stat().st_mtime_ns)}
     written = []
-    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(todo), 1))) as backend:
-        futures = {task: backend.executor.submit(render, runs[task][0], compare=True, out=runs[task][1])
-                   for task in todo}
-        try:
-            for task, (run, out) in runs.items():
-                if not run.is_file():
-                    print(f"  {task}: no replay, the sweep has no {run}", flush=True)
+    with _on_pool(todo, workers) as futures:
+        for task, (run, out) in runs.items():
+            if not run.is_file():
+                print(f"  {task}: no replay, the sweep has no {run}", flush=True)
+                continue
+            if task not in futures:
+                print(f"  {out} (made after its run file, kept)", flush=True)
+            else:
+                try:
+                    print(f"  {futures[task].result()}", flush=True)
+                except PastilError as exc:  # a run file a pastil before schema 3 wrote, which the sweep kept
+                    print(f"  {task}: no replay ({exc})", flush=True)
                     continue
-                if task not in futures:
-                    print(f"  {out} (made after its run file, kept)", flush=True)
-                else:
-                    try:
-                        print(f"  {futures[task].result()}", flush=True)
-                    except PastilError as exc:  # a run file a pastil before schema 3 wrote, which the sweep kept
-                        print(f"  {task}: no replay ({exc})", flush=True)
-                        continue
-                written.append(out)
-        except BaseException:
-            backend.stop_now()
-            raise
+            written.append(out)
     return written
 
 
