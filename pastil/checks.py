@@ -216,7 +216,7 @@ class TaskEpisodes:
         The task, configured as checked (shortened).
     draws : dict of str to float
         The round's random draws.
-    nc, corr : pastil.run.Execution
+    nc, corr : pastil.episode.EpisodeRecord
         The executions without and with the oracle's correction of round 0.
     """
 

@@ -1,9 +1,13 @@
 """Execute one episode: a reference pose trajectory and a stiffness schedule through the impedance controller.
 
-The loop runs at the control rate of the world (1 kHz): read state and model, compute the impedance torques
-(:func:`pastil.sim.impedance.impedance_torque`), clamp them to the Panda's limits, apply the external force of
-``force_fn`` (the oracle) at the end effector, step. Every ``log_every``-th step is recorded, since PyBullet does not
-report commanded torques or applied forces. Instability raises :class:`pastil.errors.UnstableSimulationError`.
+The loop (:func:`execute`) runs at the control rate of the world (1 kHz): read state and model, compute the impedance
+torques (:func:`pastil.sim.impedance.impedance_torque`), have the :class:`SafetyMonitor` check the joint speeds and
+clamp the torques to the Panda's limits, apply the teacher's force (``force_fn``) at the end effector, log every
+``log_every``-th step in the :class:`EpisodeLog` (PyBullet does not report commanded torques or applied forces),
+step. Instability raises :class:`pastil.errors.UnstableSimulationError`.
+
+The loop runs every 1 ms of every execution, so its parts keep numpy calls few: each costs more than its
+arithmetic on these 6- and 7-vectors.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from pastil.run_config import ControllerConfig
 from pastil.sim import panda
 from pastil.sim.impedance import clamp_torque, impedance_torque, task_model
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
-from pastil.sim.world import World
+from pastil.sim.world import RobotState, World
 
 
 @dataclass(frozen=True)
@@ -40,6 +44,8 @@ class EpisodeRecord:
     bodies : name -> (N, 3) positions of the tracked bodies, m.
     max_torque_ratio : largest absolute torque / limit over all control steps (1 means saturated).
     max_joint_speed_ratio : largest absolute joint speed / velocity limit over all control steps.
+    events : (name, t_s) pairs the task's scene emitted (contacts, mass changes); filled in by
+        :func:`pastil.run.execute_task`, empty from :func:`execute` alone.
     """
 
     t_s: np.ndarray
@@ -52,6 +58,12 @@ class EpisodeRecord:
     bodies: dict = field(default_factory=dict)
     max_torque_ratio: float = 0.0
     max_joint_speed_ratio: float = 0.0
+    events: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def limits(self) -> np.ndarray:
+        """``[max_joint_speed_ratio, max_torque_ratio]``, (2,): the array a run file stores as ``limits``."""
+        return np.array([self.max_joint_speed_ratio, self.max_torque_ratio])
 
 
 #: The stiffness bounds of a run, defined once, in :class:`pastil.policy.PolicyConfig` (thesis 4.1).
@@ -72,6 +84,115 @@ def _check_inputs(reference_pose, stiffness_n_per_m, stiffness_range) -> tuple[n
         bad = k[~(np.isfinite(k) & (k >= lo) & (k <= hi))]
         raise ValueError(f"stiffness_n_per_m: expected values in [{lo:g}, {hi:g}] N/m, got {bad.flat[0]!r}")
     return ref, k
+
+
+def _feedforward(ref: np.ndarray, dt_s: float, enabled: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The reference's velocity and acceleration (T, 6) by central differences, or zeros without feedforward."""
+    if enabled and ref.shape[0] > 2:
+        vel_d = np.gradient(ref, dt_s, axis=0)
+        return vel_d, np.gradient(vel_d, dt_s, axis=0)
+    return np.zeros_like(ref), np.zeros_like(ref)
+
+
+class SafetyMonitor:
+    """Declares the simulation unstable, and clamps the torques, by the limits of ``controller``.
+
+    Unstable: a non-finite joint velocity or torque command; a joint faster than ``max_joint_speed_ratio`` × its
+    rated limit; the torques at their limits for longer than ``max_saturation_s``. It also keeps the largest
+    speed and torque ratios of the episode.
+
+    Each check is one reduction on the fast path (NaN propagates through it, so it catches non-finite values
+    too); the reason is worked out only when it fails.
+    """
+
+    def __init__(self, controller: ControllerConfig, dt_s: float):
+        self.controller = controller
+        self._inv_speed_limit = 1.0 / panda.VELOCITY_LIMITS_RAD_S
+        self._tau_limit = panda.TORQUE_LIMITS_NM
+        self._max_speed = controller.max_joint_speed_ratio
+        limit_s = controller.max_saturation_s
+        self._max_saturated_steps = np.inf if limit_s is None else limit_s / dt_s
+        self._saturated_steps = 0
+        self.max_joint_speed_ratio = 0.0
+        self.max_torque_ratio = 0.0
+
+    def check_speed(self, dq: np.ndarray, t_s: float) -> None:
+        """Refuse joint velocities ``dq`` (7,) rad/s at ``t_s`` beyond the limit, or not finite."""
+        # np.maximum.reduce rather than .max(): the latter's Python wrapper costs ~0.7 us a call here
+        ratio = np.maximum.reduce(np.abs(dq) * self._inv_speed_limit)
+        if not ratio <= self._max_speed:
+            if not np.all(np.isfinite(dq)):
+                raise UnstableSimulationError("non-finite joint velocity", t_s)
+            speed, limit = np.abs(dq), panda.VELOCITY_LIMITS_RAD_S * self._max_speed
+            j = int(np.argmax(speed / limit))
+            raise UnstableSimulationError(f"joint {j + 1} speed {speed[j]:.2f} rad/s beyond {limit[j]:.2f} rad/s", t_s)
+        if ratio > self.max_joint_speed_ratio:
+            self.max_joint_speed_ratio = ratio
+
+    def limit_torque(self, tau: np.ndarray, t_s: float) -> np.ndarray:
+        """``tau`` (7,) N·m clamped to the rated torques (the clamp runs only when some torque reaches them);
+        refuse a non-finite command, or one saturated for too long."""
+        ratio = np.maximum.reduce(np.abs(tau) / self._tau_limit)
+        if ratio < 1.0:
+            self._saturated_steps = 0
+        else:
+            if not ratio < np.inf:
+                raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
+            tau = clamp_torque(tau, self._tau_limit)
+            ratio = 1.0
+            self._saturated_steps += 1
+            if self._saturated_steps > self._max_saturated_steps:
+                raise UnstableSimulationError(
+                    f"joint torques saturated for more than {self.controller.max_saturation_s:g} s", t_s)
+        if ratio > self.max_torque_ratio:
+            self.max_torque_ratio = ratio
+        return tau
+
+
+class EpisodeLog:
+    """What an episode records at the log rate, preallocated: end-effector pose, torque, teacher's force, joints,
+    the tracked bodies' positions."""
+
+    def __init__(self, n_steps: int, log_every: int, tracked_bodies: Mapping[str, int]):
+        self.log_every = log_every
+        n = (n_steps + log_every - 1) // log_every
+        self.position = np.empty((n, 3))
+        self.quat = np.empty((n, 4))
+        self.force = np.zeros((n, 3))  # no teacher: no force
+        self.torque = np.empty((n, 7))
+        self.q = np.empty((n, 9))
+        self.tracked = dict(tracked_bodies)
+        self.bodies = {name: np.empty((n, 3)) for name in self.tracked}
+
+    def record(self, i: int, state: RobotState, tau: np.ndarray, force: np.ndarray | None, world: World) -> None:
+        """Log sample ``i``: the state read before the step, its torque and force, the bodies now."""
+        self.position[i] = state.ee_pos
+        self.quat[i] = state.ee_quat
+        self.torque[i] = tau
+        self.q[i] = state.q9
+        if force is not None:
+            self.force[i] = force
+        for name, body in self.tracked.items():
+            self.bodies[name][i] = world.body_position(body)
+
+    def episode(self, ref: np.ndarray, k_trans: np.ndarray, q_nominal: np.ndarray, dt_s: float,
+                monitor: SafetyMonitor) -> EpisodeRecord:
+        """The record of the logged episode of reference ``ref`` and stiffness ``k_trans`` (control rate)."""
+        logged = slice(0, ref.shape[0], self.log_every)
+        return EpisodeRecord(
+            t_s=np.arange(ref.shape[0])[logged] * dt_s,
+            pose=pose_from_position_quat(self.position, self.quat, q_nominal),
+            reference=ref[logged].copy(), stiffness=k_trans[logged].copy(), force_n=self.force,
+            torque_nm=self.torque, q=self.q, bodies=self.bodies, max_torque_ratio=float(monitor.max_torque_ratio),
+            max_joint_speed_ratio=float(monitor.max_joint_speed_ratio),
+        )
+
+
+def _teacher_force(force_fn, t_s: float, state: RobotState) -> np.ndarray:
+    force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
+    if force.shape != (3,) or not all(map(math.isfinite, force.tolist())):
+        raise ValueError(f"force_fn: expected a finite force of shape (3,), got {force!r}")
+    return force
 
 
 def execute(
@@ -102,9 +223,9 @@ def execute(
         Nominal orientation (xyzw) the rotation vectors of ξ are relative to.
     controller : ControllerConfig
         The law (closed-loop inertia, damping ratio, rotational and nullspace gains, spring-force cap), its model
-        refresh, the feedforward, and when to declare the simulation unstable.
+        refresh, the feedforward, and when to declare the simulation unstable (:class:`SafetyMonitor`).
     force_fn : callable ``(t_s, ee_pos (3,), ee_vel (3,)) -> (3,)``, optional
-        External force on the end effector (world frame, N) at each step: the oracle.
+        External force on the end effector (world frame, N) at each step: the teacher's (:mod:`pastil.teachers`).
     on_step : callable ``(k, t_s, world)``, optional
         Called after control step ``k``, with ``t_s`` the time reached.
     tracked_bodies : dict name -> body id, optional
@@ -120,115 +241,42 @@ def execute(
     q_nominal = check_quaternion(q_nominal)
     if log_every < 1:
         raise ValueError(f"log_every must be >= 1, got {log_every}")
-    gains = controller
-    dynamics_every = controller.dynamics_every
-    dt = world.dt_s
-    n_steps = ref.shape[0]
-    quat_d = quat_from_pose(ref, q_nominal)
-    if controller.feedforward and n_steps > 2:
-        vel_d = np.gradient(ref, dt, axis=0)
-        acc_d = np.gradient(vel_d, dt, axis=0)
-    else:
-        vel_d = np.zeros_like(ref)
-        acc_d = np.zeros_like(ref)
-    stiffness6 = np.empty((n_steps, 6))
+    dt, dynamics_every = world.dt_s, controller.dynamics_every
+    vel_d, acc_d = _feedforward(ref, dt, controller.feedforward)
+    stiffness6 = np.empty((ref.shape[0], 6))
     stiffness6[:, :3] = k_trans
     stiffness6[:, 3:] = controller.rotational_stiffness_nm_per_rad
-    tau_limit = panda.TORQUE_LIMITS_NM
-    inv_speed_limit = 1.0 / panda.VELOCITY_LIMITS_RAD_S
-    max_saturated_steps = np.inf if controller.max_saturation_s is None else controller.max_saturation_s / dt
-    max_speed = controller.max_joint_speed_ratio
-    tracked = dict(tracked_bodies or {})
-    # The per-step pose error is built from Python floats (see rotations.orientation_error_one).
-    position_d = ref[:, :3].tolist()
-    quat_d = quat_d.tolist()
-
-    n_log = (n_steps + log_every - 1) // log_every
-    log_pos = np.empty((n_log, 3))
-    log_quat = np.empty((n_log, 4))
-    log_force = np.zeros((n_log, 3))
-    log_tau = np.empty((n_log, 7))
-    log_q = np.empty((n_log, 9))
-    log_bodies = {name: np.empty((n_log, 3)) for name in tracked}
+    # the pose error is built from Python floats (see rotations.orientation_error_one)
+    position_d, quat_d = ref[:, :3].tolist(), quat_from_pose(ref, q_nominal).tolist()
+    monitor, log = SafetyMonitor(controller, dt), EpisodeLog(ref.shape[0], log_every, tracked_bodies or {})
 
     state = world.state()
     posture = state.q.copy() if posture_q7 is None else np.asarray(posture_q7, dtype=float)
-    max_tau_ratio = 0.0
-    max_speed_ratio = 0.0
-    saturated_steps = 0
-    force = None
-    model = None
+    force = model = None
+    # bound once: the loop's attribute lookups cost as much as the checks themselves
+    check_speed, limit_torque, state_of, step = monitor.check_speed, monitor.limit_torque, world.state, world.step
     world.apply_end_effector_force(None)
-    for k in range(n_steps):
+    for k in range(ref.shape[0]):
         t_s = k * dt
         if k:
-            state = world.state(mass_matrix=k % dynamics_every == 0)
+            state = state_of(mass_matrix=k % dynamics_every == 0)
         if state.mass_matrix is not None:
             model = task_model(state.jacobian, state.mass_matrix)
-        dq = state.dq
-        # One reduction catches both NaN (it propagates through max) and overspeed; the reason is worked out only
-        # when it fails. Likewise for the torque ratio below, and the clamp runs only when some torque is at its limit.
-        # np.maximum.reduce rather than .max(): the latter's Python wrapper costs ~0.7 us a call here.
-        speed_ratio = np.maximum.reduce(np.abs(dq) * inv_speed_limit)
-        if not speed_ratio <= max_speed:
-            if not np.all(np.isfinite(dq)):
-                raise UnstableSimulationError("non-finite joint velocity", t_s)
-            speed, speed_limit = np.abs(dq), panda.VELOCITY_LIMITS_RAD_S * max_speed
-            j = int(np.argmax(speed / speed_limit))
-            raise UnstableSimulationError(
-                f"joint {j + 1} speed {speed[j]:.2f} rad/s beyond {speed_limit[j]:.2f} rad/s", t_s)
+        check_speed(state.dq, t_s)
         x, y, z = state.ee_pos.tolist()
         xd, yd, zd = position_d[k]
         pose_error = np.array((xd - x, yd - y, zd - z, *orientation_error_one(quat_d[k], state.ee_quat.tolist())))
-        tau = impedance_torque(
+        tau = limit_torque(impedance_torque(
             state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
-            posture - state.q, dq, gains,
-        )
-        ratio = np.maximum.reduce(np.abs(tau) / tau_limit)
-        if ratio < 1.0:
-            saturated_steps = 0
-        else:
-            if not ratio < np.inf:
-                raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
-            tau = clamp_torque(tau, tau_limit)
-            ratio = 1.0
-            saturated_steps += 1
-            if saturated_steps > max_saturated_steps:
-                raise UnstableSimulationError(
-                    f"joint torques saturated for more than {controller.max_saturation_s:g} s", t_s)
-        max_tau_ratio = max(max_tau_ratio, ratio)
-        max_speed_ratio = max(max_speed_ratio, speed_ratio)
+            posture - state.q, state.dq, controller,
+        ), t_s)
         if force_fn is not None:
-            force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
-            force_xyz = force.tolist()
-            if force.shape != (3,) or not all(map(math.isfinite, force_xyz)):
-                raise ValueError(f"force_fn: expected a finite force of shape (3,), got {force!r}")
-            world.apply_end_effector_force(force_xyz)
+            force = _teacher_force(force_fn, t_s, state)
+            world.apply_end_effector_force(force.tolist())
         if k % log_every == 0:
-            i = k // log_every
-            log_pos[i] = state.ee_pos
-            log_quat[i] = state.ee_quat
-            log_tau[i] = tau
-            log_q[i] = state.q9
-            if force is not None:
-                log_force[i] = force
-            for name, body in tracked.items():
-                log_bodies[name][i] = world.body_position(body)
-        world.step(tau)
+            log.record(k // log_every, state, tau, force, world)
+        step(tau)
         if on_step is not None:
             on_step(k, t_s + dt, world)
     world.apply_end_effector_force(None)
-
-    logged = slice(0, n_steps, log_every)
-    return EpisodeRecord(
-        t_s=np.arange(n_steps)[logged] * dt,
-        pose=pose_from_position_quat(log_pos, log_quat, q_nominal),
-        reference=ref[logged].copy(),
-        stiffness=k_trans[logged].copy(),
-        force_n=log_force,
-        torque_nm=log_tau,
-        q=log_q,
-        bodies=log_bodies,
-        max_torque_ratio=float(max_tau_ratio),
-        max_joint_speed_ratio=float(max_speed_ratio),
-    )
+    return log.episode(ref, k_trans, q_nominal, dt, monitor)

@@ -12,8 +12,8 @@ in it).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -21,7 +21,7 @@ import numpy as np
 
 from pastil import config as cfgmod
 from pastil.dataset import write_run
-from pastil.episode import execute
+from pastil.episode import EpisodeRecord, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
@@ -34,25 +34,11 @@ from pastil.teachers import RoundView, make_teacher
 from pastil.viewer import Viewer, check_speed
 
 
-@dataclass(frozen=True)
-class Execution:
-    """One logged execution of a task: pose, stiffness, oracle force, torques, joint positions (T, 9), tracked
-    bodies, events."""
-
-    pose: np.ndarray
-    stiffness: np.ndarray
-    force_n: np.ndarray
-    torque_nm: np.ndarray
-    q: np.ndarray
-    bodies: dict[str, np.ndarray]
-    events: tuple[tuple[str, float], ...]
-    limits: np.ndarray  # (2,): largest |q̇|/rated limit and largest |τ|/rated limit over the execution
-
-
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
-                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "") -> Execution:
+                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "") -> EpisodeRecord:
     """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
-    under ``cfg``'s controller; with a ``viewer``, in its window, which shows it labelled ``label``.
+    under ``cfg``'s controller; with a ``viewer``, in its window, which shows it labelled ``label``. The record
+    holds the scene's events.
 
     An unstable simulation is re-raised with ``label`` (which round, which execution) in its reason.
     """
@@ -71,17 +57,16 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
             if not label:
                 raise
             raise UnstableSimulationError(f"{label}: {exc.reason}", exc.time_s) from None
-    return Execution(record.pose, record.stiffness, record.force_n, record.torque_nm, record.q, dict(record.bodies),
-                     tuple(scene.events), np.array([record.max_joint_speed_ratio, record.max_torque_ratio]))
+    return dataclasses.replace(record, events=tuple(scene.events))
 
 
-def _final(task, t_log, ex: Execution, draws, xi_ref: np.ndarray, k_max: float) -> FinalRecord:
+def _final(task, t_log, ex: EpisodeRecord, draws, xi_ref: np.ndarray, k_max: float) -> FinalRecord:
     cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies, stiffness_max_n_per_m=k_max)
     extras = _body_extras(task, ex, "") | {"xi_ref": xi_ref}
     return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, extras, q=ex.q)
 
 
-def _body_extras(task, ex: Execution, suffix: str) -> dict[str, np.ndarray]:
+def _body_extras(task, ex: EpisodeRecord, suffix: str) -> dict[str, np.ndarray]:
     """What a run stores of an execution besides its pose: the moving bodies' positions and the limits."""
     bodies = {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if name not in task.static_bodies}
     return bodies | {f"limits{suffix}": ex.limits}

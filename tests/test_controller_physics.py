@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pastil.episode import ControllerConfig, execute
+from pastil.episode import ControllerConfig, SafetyMonitor, execute
 from pastil.errors import UnstableSimulationError
 from pastil.sim import panda
 from pastil.sim.impedance import task_model
@@ -83,6 +83,35 @@ def test_a_joint_speed_beyond_the_limits_is_reported_as_unstable():
                 controller=ControllerConfig(max_joint_speed_ratio=1.0),
                 force_fn=lambda t, p, v: np.array([500.0, 0.0, 0.0]) * (t < 0.05))
     assert 0.0 < info.value.time_s < 0.1
+
+
+def test_the_safety_monitor_allows_exactly_max_saturation_s_of_saturated_torques():
+    # No simulator: 1 ms steps, the window of 0.005 s is 5 saturated steps; an unsaturated step resets the count.
+    monitor = SafetyMonitor(ControllerConfig(max_saturation_s=0.005), dt_s=0.001)
+    over = panda.TORQUE_LIMITS_NM * np.r_[2.0, -3.0, 0, 0, 0, 0, 0]
+    for k in range(5):
+        clamped = monitor.limit_torque(over, k * 1e-3)
+    np.testing.assert_array_equal(clamped[:2], panda.TORQUE_LIMITS_NM[:2] * [1.0, -1.0])
+    monitor.limit_torque(0.5 * panda.TORQUE_LIMITS_NM, 0.005)
+    for k in range(5):
+        monitor.limit_torque(over, 0.006 + k * 1e-3)
+    with pytest.raises(UnstableSimulationError, match="saturated for more than 0.005 s"):
+        monitor.limit_torque(over, 0.011)
+    assert monitor.max_torque_ratio == 1.0
+
+
+def test_the_safety_monitor_names_the_fast_joint_and_refuses_nan():
+    monitor = SafetyMonitor(ControllerConfig(max_joint_speed_ratio=1.0), dt_s=0.001)
+    dq = 0.5 * panda.VELOCITY_LIMITS_RAD_S
+    monitor.check_speed(dq, 0.0)
+    assert monitor.max_joint_speed_ratio == pytest.approx(0.5)
+    dq[3] *= 2.2
+    with pytest.raises(UnstableSimulationError, match="joint 4 speed"):
+        monitor.check_speed(dq, 0.001)
+    with pytest.raises(UnstableSimulationError, match="non-finite joint velocity"):
+        monitor.check_speed(np.r_[np.nan, np.zeros(6)], 0.002)
+    with pytest.raises(UnstableSimulationError, match="non-finite torque"):
+        monitor.limit_torque(np.r_[np.inf, np.zeros(6)], 0.003)
 
 
 def test_same_commands_give_bit_identical_episodes():
