@@ -4,14 +4,23 @@ One small grid of full-length runs (every task, HA-PASTIL and PASTIL, one seed: 
 worker and once on every core, in fresh directories. From the same measurement: the pool's speed-up, the peak
 resident memory of a worker and of the driver, and the thesis preset's wall time and data size estimated from the
 per-run times and file sizes (scaled by the executions a run makes), without running it.
+
+The pool is judged against the machine: ``parallel_ceiling`` is how much faster every core together does
+independent work than one core does, measured by the same Push execution timed inside each of ``cores`` processes,
+alone and all at once (no pool, no driver, no files). On a VM whose cores share a physical core or its memory
+bandwidth this is below the core count, and no pool can beat it; ``sweep_pool_efficiency`` is the speed-up over it.
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import resource
+import statistics
 import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from pastil.attribution import CONFIGURATIONS, DEFAULT_SEEDS, configuration_grid
@@ -30,8 +39,44 @@ def _per_execution(out: Path) -> dict[str, tuple[float, float]]:
     return {t: (sum(s for s, _ in v) / len(v), sum(b for _, b in v) / len(v)) for t, v in per.items()}
 
 
+def _push_execution_s() -> float:
+    """Wall time of one Push execution of the demonstration with the oracle, timed inside the process."""
+    import numpy as np
+
+    from pastil.policy import Policy
+    from pastil.run import execute_task
+    from pastil.run_config import resolve_config
+    from pastil.tasks import make_task
+
+    cfg = resolve_config("push", "ha-pastil")
+    task = make_task("push", cfg.task)
+    t = np.arange(int(round(task.config.duration_s / cfg.control_dt_s))) * cfg.control_dt_s
+    policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
+                                       config=cfg.policy)
+    reference, stiffness = policy.rollout(t), policy.stiffness(t)
+    start = time.perf_counter()
+    execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
+    return time.perf_counter() - start
+
+
+def parallel_ceiling(cores: int, repeats: int = 2) -> float:
+    """``cores`` × (one process's time alone) / (its time while every core runs the same): the speed-up that
+    independent processes reach on this machine (the median over ``repeats`` interleaved pairs)."""
+    alone, together = [], []
+    # spawned like the sweep's workers; the first round warms them (imports, first loads) and is not measured
+    with ProcessPoolExecutor(cores, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for warm in [pool.submit(_push_execution_s) for _ in range(cores)]:
+            warm.result()
+        for _ in range(max(1, repeats)):
+            alone.append(pool.submit(_push_execution_s).result())
+            together.append(statistics.mean(f.result() for f in [pool.submit(_push_execution_s)
+                                                                 for _ in range(cores)]))
+    return cores * statistics.median(alone) / statistics.median(together)
+
+
 def measure(repeats: int) -> dict[str, float]:
-    """``sweep_speedup`` (one worker's wall time over all cores'), ``sweep_worker_peak_rss_mb``,
+    """``sweep_speedup`` (one worker's wall time over all cores'), the machine's ``parallel_ceiling`` and the
+    speed-up's share of it, ``sweep_worker_peak_rss_mb``,
     ``sweep_driver_peak_rss_mb``, the thesis preset's estimated ``thesis_wall_min`` and ``thesis_data_mb``, and the
     attribution's (``pastil attribution`` at its default seeds, every configuration) ``attribution_wall_min``.
 
@@ -45,6 +90,7 @@ def measure(repeats: int) -> dict[str, float]:
     if one.failed or every.failed:
         raise RuntimeError(f"benchmark runs failed: {one.failed + every.failed}")
     speedup = one.wall_s / every.wall_s
+    ceiling = parallel_ceiling(cores)
     thesis = resolve_runs(PRESETS["thesis"])
     cpu_s = sum(per[r.task][0] * r.executions for r in thesis)
     attribution = [r for name in CONFIGURATIONS for r in resolve_runs(configuration_grid(name, DEFAULT_SEEDS))]
@@ -56,6 +102,8 @@ def measure(repeats: int) -> dict[str, float]:
         "sweep_one_worker_s": one.wall_s,
         f"sweep_{cores}_workers_s": every.wall_s,
         "sweep_speedup": speedup,
+        "parallel_ceiling": ceiling,
+        "sweep_pool_efficiency": speedup / ceiling,
         "sweep_worker_peak_rss_mb": max(one.peak_worker_rss_mb, every.peak_worker_rss_mb),
         "sweep_driver_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         "thesis_runs": float(len(thesis)),
