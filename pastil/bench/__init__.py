@@ -12,6 +12,7 @@ import json
 #: Benchmark group -> module providing ``measure(repeats: int) -> dict[str, float]``.
 BENCHMARKS: dict[str, str] = {
     "controller": "pastil.bench.controller",
+    "profile": "pastil.bench.profile",
     "policy": "pastil.bench.policy",
     "run": "pastil.bench.run",
     "sweep": "pastil.bench.sweep",
