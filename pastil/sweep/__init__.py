@@ -10,7 +10,7 @@ Examples
 """
 
 from pastil.sweep.driver import RUNS, Summary, run_sweep
-from pastil.sweep.grid import PRESETS, Block, Grid, RunSpec, load_grid, parse_seeds, resolve_runs
+from pastil.sweep.grid import PRESETS, Block, Grid, RunSpec, choose_grid, load_grid, parse_seeds, resolve_runs
 
-__all__ = ["PRESETS", "RUNS", "Block", "Grid", "RunSpec", "Summary", "load_grid", "parse_seeds", "resolve_runs",
-           "run_sweep"]
+__all__ = ["PRESETS", "RUNS", "Block", "Grid", "RunSpec", "Summary", "choose_grid", "load_grid", "parse_seeds",
+           "resolve_runs", "run_sweep"]

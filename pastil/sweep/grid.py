@@ -161,6 +161,30 @@ PRESETS: dict[str, Grid] = {
 }
 
 
+def choose_grid(preset: str | None = None, grid_file: str | os.PathLike | None = None, **block: Any) -> Grid:
+    """The grid of a sweep: a preset of :data:`PRESETS` by name, a grid file (:func:`load_grid`), or one block of
+    the given :class:`Block` fields (``tasks`` at least); exactly one of the three.
+
+    Raises
+    ------
+    ValueError
+        None or more than one of the three, block fields beside a preset or file, an unknown preset.
+    """
+    if preset and grid_file:
+        raise ValueError("give --preset or --grid, not both")
+    if (preset or grid_file) and block:
+        raise ValueError(f"--{'/--'.join(block)} cannot change a preset or grid file; use --set and --rounds")
+    if preset:
+        if preset not in PRESETS:
+            raise ValueError(f"unknown preset {preset!r}; expected one of: {', '.join(PRESETS)}")
+        return PRESETS[preset]
+    if grid_file:
+        return load_grid(grid_file)
+    if "tasks" not in block:
+        raise ValueError("give --preset NAME, --grid FILE, or --tasks (with --learners, --variants, --seeds)")
+    return Grid((Block(**block),))
+
+
 def load_grid(path: str | os.PathLike) -> Grid:
     """Read a TOML grid file: the keys of one block at the top level, or an array of ``[[block]]`` tables.
 
