@@ -163,37 +163,21 @@ def _cmd_config(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from pastil.dataset import open_run, study_name
-    from pastil.sweep import manifest as sweep_manifest
+    from pastil.datafolder import find_data
+    from pastil.dataset import study_name
 
     all_figures, study_figures = _analysis("figures").all_figures, _analysis("figures").study_figures
     write_tables = _analysis("tables").write_tables
-    runs, studies = [], []
-    # A sweep nested in the folder (a reproduction's other profile) is another configuration: never averaged in.
-    nested = sorted(m.parent for m in Path(args.data).rglob(sweep_manifest.MANIFEST) if m.parent != Path(args.data))
-    for folder in nested:
+    data = find_data(args.data)
+    for folder in data.nested_sweeps:
         print(f"pastil: left out {folder}: another sweep (pastil figures {folder} draws it)", file=sys.stderr)
-    for path in sorted(Path(args.data).rglob("*.h5")):
-        if any(folder in path.parents for folder in nested):
-            continue
-        try:
-            open_run(path).close()
-            runs.append(path)
-        except PastilError as exc:
-            try:  # a reproduction's folder holds the studies' files beside the runs
-                study_name(path)
-                studies.append(path)
-            except PastilError:
-                print(f"pastil: skipped {exc}", file=sys.stderr)
-    manifest = sweep_manifest.load(args.data)  # None outside a sweep folder
-    if manifest:
-        # runs the sweep was asked for but that have no complete file (failed, not run, deleted) are named, so
-        # that a table over fewer seeds is never mistaken for the whole grid
-        found = {p.resolve() for p in runs}
-        missing = [r["file"] for r in manifest["runs"] if (Path(args.data) / r["file"]).resolve() not in found]
-        if missing:
-            print(f"pastil: {len(missing)} of the sweep's {len(manifest['runs'])} runs have no complete file and are "
-                  f"left out: {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}", file=sys.stderr)
+    for reason in data.skipped:
+        print(f"pastil: skipped {reason}", file=sys.stderr)
+    if data.missing:
+        missing = data.missing
+        print(f"pastil: {len(missing)} of the sweep's {data.sweep_runs} runs have no complete file and are left out: "
+              f"{', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}", file=sys.stderr)
+    runs, studies = list(data.runs), list(data.studies)
     if not runs and not studies:
         raise PastilError(f"no complete run or study files under {args.data}")
     # the analysis says which figures it skips on stdout; here stdout is the list of files written
@@ -242,25 +226,12 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from pastil.sweep import PRESETS, Block, Grid, load_grid, run_sweep
+    from pastil.sweep import choose_grid, run_sweep
 
     flags = {k: getattr(args, k) for k in ("tasks", "learners", "variants") if getattr(args, k)}
     if args.seeds:
         flags["seeds"] = _seeds(args.seeds)
-    if args.preset and args.grid:
-        raise ValueError("give --preset or --grid, not both")
-    if (args.preset or args.grid) and flags:
-        raise ValueError(f"--{'/--'.join(flags)} cannot change a preset or grid file; use --set and --rounds")
-    if args.preset:
-        if args.preset not in PRESETS:
-            raise ValueError(f"unknown preset {args.preset!r}; expected one of: {', '.join(PRESETS)}")
-        grid = PRESETS[args.preset]
-    elif args.grid:
-        grid = load_grid(args.grid)
-    elif "tasks" not in flags:
-        raise ValueError("give --preset NAME, --grid FILE, or --tasks (with --learners, --variants, --seeds)")
-    else:
-        grid = Grid((Block(**flags),))
+    grid = choose_grid(args.preset, args.grid, **flags)
     summary = run_sweep(grid.with_overrides(args.set, args.rounds, args.profile), args.out, workers=args.workers,
                         scheduler=args.scheduler, scheduler_timeout_s=args.scheduler_timeout, force=args.force)
     if summary.interrupted:
