@@ -20,7 +20,8 @@ def html(tmp_path_factory, reproduction):
     env = dict(os.environ, PASTIL_REPRODUCTION=str(reproduction[0]))  # the gallery and offline analysis show it
     # the build is a user's program: its notebook kernels plot inline, whatever backend the test process chose
     env.pop("MPLBACKEND", None)
-    proc = subprocess.run([str(sphinx), "-W", "--keep-going", "-q", "-b", "html", str(DOCS), str(out)],
+    # -j auto: the tutorials' notebooks execute in parallel, one per core (measured 138 s -> 77 s on 2 cores)
+    proc = subprocess.run([str(sphinx), "-j", "auto", "-W", "--keep-going", "-q", "-b", "html", str(DOCS), str(out)],
                           capture_output=True, text=True, timeout=600, env=env)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return out
