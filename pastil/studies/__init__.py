@@ -12,15 +12,17 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-#: Study name on the command line -> (module, what it reproduces).
+#: Study name on the command line -> (module, what it reproduces). Longest first: a pool of few workers
+#: (``pastil reproduce``) then runs the interaction forces (140 trials of 3 s, about a minute) on one worker while
+#: the others fill the rest, instead of starting it last.
 STUDIES: dict[str, tuple[str, str]] = {
-    "repeatability": ("pastil.studies.repeatability", "Appendix B.1.1, Fig. B.1: 20 executions of one trajectory"),
-    "impulse": ("pastil.studies.impulse", "Appendix B.1.2, Fig. B.2: a 500 N, 0.05 s impulse along X"),
-    "oracle": ("pastil.studies.oracle", "Appendix B.2, Fig. B.3: a PD oracle toward [0.6, 0, 0.45]"),
     "interaction-forces": (
         "pastil.studies.interaction_forces",
         "Appendix C, Figs. C.3-C.4: deviation under a held force vs stiffness",
     ),
+    "repeatability": ("pastil.studies.repeatability", "Appendix B.1.1, Fig. B.1: 20 executions of one trajectory"),
+    "impulse": ("pastil.studies.impulse", "Appendix B.1.2, Fig. B.2: a 500 N, 0.05 s impulse along X"),
+    "oracle": ("pastil.studies.oracle", "Appendix B.2, Fig. B.3: a PD oracle toward [0.6, 0, 0.45]"),
     "dmp-increments": ("pastil.studies.dmp_increments", "Appendix A, Figs. A.1-A.5: DMP weight increments"),
     "rules": ("pastil.studies.rules", "Figs. 3.3-3.7 and D.1-D.3: segmentation and rule dependency plots"),
     "scenes": ("pastil.studies.scenes", "Figs. 1.1, 4.1, 4.4, 4.6: the tasks' scenes rendered by PyBullet's camera"),
