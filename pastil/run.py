@@ -12,7 +12,9 @@ in it).
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
+import functools
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -80,7 +82,7 @@ def check_seed(seed) -> None:
 
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",
                    progress: Callable[[str, int, int], None] | None = None,
-                   viewer: Viewer | None = None) -> RunRecord:
+                   viewer: Viewer | None = None, start: RunRecord | None = None, session=None) -> RunRecord:
     """Run Algorithm 1 and return its record (nothing is written here; see :func:`pastil.dataset.write_run`).
 
     Parameters
@@ -89,32 +91,79 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         ``progress(stage, round_index, rounds)`` before each execution (stage: 'nc', 'corr', 'final', ...).
     viewer : pastil.viewer.Viewer, optional
         Show every execution in its window (the data are the same without it).
+    start : RunRecord, optional
+        Continue from this run's policy: the weights after its last round and its learner's state (the learner's
+        ``load_state``); the demonstration still gives the DMPs' start and goal. ``w_k0`` and ``w_p0`` are then
+        the weights continued from.
+    session : pastil.teach.TeachingSession, optional
+        A person teaching (``pastil teach``): ``session.teacher`` corrects instead of ``cfg.teacher``;
+        ``session.before_correction(i)`` is called before each ξ_corr and ``session.accept(i)`` after it (False:
+        the same ξ_corr again, before the update); either may end the run by raising. After each accepted round,
+        ``session.checkpoint(make_record)`` can make the record of the rounds so far: their final evaluation,
+        executed headless, with the draws that a run of that many rounds makes.
     """
     check_seed(seed)
     task = make_task(task_name, cfg.task)
     learner = make_learner(learner_name, cfg.learner)
-    teacher = make_teacher(cfg.teacher)
+    teacher = make_teacher(cfg.teacher) if session is None else session.teacher
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     n_ctrl = int(round(task.config.duration_s / cfg.control_dt_s))
     t_ctrl = np.arange(n_ctrl) * cfg.control_dt_s
     t_log = t_ctrl[:: cfg.log_every]
     policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
                                        config=cfg.policy)
+    if start is not None:
+        last = start.rounds[-1]
+        policy = dataclasses.replace(policy, w_k=last.w_k, w_p=last.w_p)
+        learner.load_state(start.learner_state)
     w_k0, w_p0 = policy.w_k.copy(), policy.w_p.copy()
     note = progress or (lambda stage, i, n: None)
-    kw = dict(viewer=viewer)
     k_max = cfg.policy.stiffness_max_n_per_m
+
+    def finish(done: list[RoundRecord], learned: Policy, draw_from: np.random.Generator,
+               shown_in: Viewer | None) -> RunRecord:
+        """The record of the rounds ``done``, ``learned`` evaluated after them under the next draws of
+        ``draw_from``, in ``shown_in``'s window if any."""
+        draws = task.draw(draw_from)
+        reference = learned.rollout(t_ctrl)
+        note("final", len(done), cfg.rounds)
+        final = _final(task, t_log, execute_task(task, reference, learned.stiffness(t_ctrl), draws, None, cfg,
+                                                 label="final evaluation", viewer=shown_in), draws,
+                       reference[:: cfg.log_every], k_max)
+        evaluations = {}
+        for k in cfg.constant_stiffness_evaluations_n_per_m:
+            note(f"constant {k:g} N/m", len(done), cfg.rounds)
+            constant = np.full((n_ctrl, 3), float(k))
+            ex = execute_task(task, reference, constant, draws, None, cfg, label=f"constant {k:g} N/m evaluation",
+                              viewer=shown_in)
+            evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every], k_max)
+        return RunRecord(
+            task=task_name, learner=learner_name, variant=variant, seed=int(seed),
+            config=cfgmod.to_dict(dataclasses.replace(cfg, rounds=len(done)))
+            | {"task_name": task_name, "learner_name": learner_name},
+            t_s=t_log, features=learned.features(t_log), rounds=tuple(done), final=final,
+            learner_state=learner.state(),
+            segment_names=tuple(SEGMENT_NAMES[i] for i in range(len(SEGMENT_NAMES))),
+            w_k0=w_k0, w_p0=w_p0,
+            evaluations=evaluations,
+        )
 
     rounds = []
     for i in range(cfg.rounds):
         draws = task.draw(rng)
         reference, stiffness = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
         note("nc", i, cfg.rounds)
-        nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", **kw)
-        note("corr", i, cfg.rounds)
+        nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", viewer=viewer)
         xi_ref = reference[:: cfg.log_every]
-        force_field = teacher.correction(task, RoundView(i, t_log, xi_ref, nc.pose, nc.stiffness))
-        corr = execute_task(task, reference, stiffness, draws, force_field, cfg, label=f"round {i}, xi_corr", **kw)
+        view = RoundView(i, t_log, xi_ref, nc.pose, nc.stiffness)
+        while True:  # a person may execute the correction again before the update
+            if session is not None:
+                session.before_correction(i)
+            note("corr", i, cfg.rounds)
+            corr = execute_task(task, reference, stiffness, draws, teacher.correction(task, view), cfg,
+                                label=f"round {i}, xi_corr", viewer=viewer)
+            if session is None or session.accept(i):
+                break
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)
         policy = policy.updated(update)
         rounds.append(RoundRecord(
@@ -126,27 +175,9 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
             oracle_force_n=corr.force_n, extras=_body_extras(task, nc, "_nc") | _body_extras(task, corr, "_corr"),
             q_nc=nc.q, q_corr=corr.q,
         ))
-
-    draws = task.draw(rng)
-    reference = policy.rollout(t_ctrl)
-    note("final", cfg.rounds, cfg.rounds)
-    final = _final(task, t_log, execute_task(task, reference, policy.stiffness(t_ctrl), draws, None, cfg,
-                                             label="final evaluation", **kw), draws, reference[:: cfg.log_every],
-                   k_max)
-    evaluations = {}
-    for k in cfg.constant_stiffness_evaluations_n_per_m:
-        note(f"constant {k:g} N/m", cfg.rounds, cfg.rounds)
-        constant = np.full((n_ctrl, 3), float(k))
-        ex = execute_task(task, reference, constant, draws, None, cfg, label=f"constant {k:g} N/m evaluation", **kw)
-        evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every], k_max)
-    return RunRecord(
-        task=task_name, learner=learner_name, variant=variant, seed=int(seed),
-        config=cfgmod.to_dict(cfg) | {"task_name": task_name, "learner_name": learner_name},
-        t_s=t_log, features=policy.features(t_log), rounds=tuple(rounds), final=final,
-        learner_state=learner.state(), segment_names=tuple(SEGMENT_NAMES[i] for i in range(len(SEGMENT_NAMES))),
-        w_k0=w_k0, w_p0=w_p0,
-        evaluations=evaluations,
-    )
+        if session is not None:  # a copy of the generator: the rounds to come draw what they would without it
+            session.checkpoint(functools.partial(finish, rounds, policy, copy.deepcopy(rng), None))
+    return finish(rounds, policy, rng, viewer)
 
 
 def run_file_name(task: str, learner: str, variant: str, seed: int) -> str:

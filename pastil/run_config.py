@@ -15,7 +15,7 @@ from pastil.policy import PolicyConfig
 from pastil.profiles import check_profile, profile_overrides
 from pastil.sim.impedance import ImpedanceGains
 from pastil.tasks import TASKS
-from pastil.teachers import TEACHERS
+from pastil.teachers import HUMAN, TEACHERS
 from pastil.variants import DEFAULT_ROUNDS, VARIANTS
 
 __all__ = ["ControllerConfig", "RunConfig", "resolve_config"]
@@ -120,6 +120,9 @@ class RunConfig:
 
         if self.robot_model not in ROBOT_MODELS:
             raise ValueError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
+        if self.teacher == HUMAN:
+            raise ValueError(f"teacher {HUMAN!r} is a person at the window: `pastil teach` asks one; a run, sweep "
+                             f"or tune has nobody to ask (teachers: {', '.join(TEACHERS)})")
         if self.teacher not in TEACHERS:
             raise ValueError(f"unknown teacher {self.teacher!r}; expected one of: {', '.join(TEACHERS)}")
 

@@ -12,6 +12,10 @@ A teacher sees the round before it corrects it: the reference and the uncorrecte
 The force field is called at the control rate (1 kHz) with the time and the end effector's position and velocity,
 and must return a finite force (3,) in N, in the world frame; it is applied at the end effector and logged as the
 round's ``oracle_force`` whoever the teacher is.
+
+A person is the teacher of ``pastil teach`` (:mod:`pastil.teach`), whose files record it as :data:`HUMAN`. It is no
+registered name: a run, sweep or tune has nobody to ask, so the setting ``teacher=human`` is refused there, at once,
+in one line saying so.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ import numpy as np
 
 from pastil.plugins import Registry
 
-__all__ = ["ForceField", "RoundView", "Teacher", "OracleConfig", "OracleTeacher", "TEACHERS", "make_teacher"]
+__all__ = ["ForceField", "RoundView", "Teacher", "OracleConfig", "OracleTeacher", "TEACHERS", "HUMAN", "make_teacher"]
 
 #: ``(t_s, position_m (3,), velocity_m_per_s (3,)) -> force_n (3,)``, called at every control step.
 ForceField = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -76,6 +80,9 @@ class OracleTeacher:
     def correction(self, task, view: RoundView) -> ForceField:
         return task.oracle(view.index)
 
+
+#: The teacher a ``pastil teach`` file records: a person at the window, no registered name.
+HUMAN = "human"
 
 #: Teacher name -> ``(class, configuration dataclass)``; plugins: the entry-point group ``pastil.teachers``.
 TEACHERS = Registry("teacher", "pastil.teachers", {"oracle": (OracleTeacher, OracleConfig)})

@@ -107,27 +107,28 @@ def display_problem() -> str | None:
         return None
     name = os.environ.get("DISPLAY")
     if not name:
-        return "no display for --gui: DISPLAY is not set (run it under xvfb-run, or without --gui)"
+        return "DISPLAY is not set"
     import ctypes
     import ctypes.util
 
     try:
         xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
     except OSError:
-        return "no display for --gui: libX11 is not installed"
+        return "libX11 is not installed"
     xlib.XOpenDisplay.argtypes, xlib.XOpenDisplay.restype = [ctypes.c_char_p], ctypes.c_void_p
     xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
     display = xlib.XOpenDisplay(name.encode())
     if not display:
-        return f"no display for --gui: cannot open DISPLAY={name} (run it under xvfb-run, or without --gui)"
+        return f"cannot open DISPLAY={name}"
     xlib.XCloseDisplay(display)
     return None
 
 
-def require_display() -> None:
-    """Raise :class:`pastil.errors.NoDisplayError` (one line, at once) when the GUI cannot open here."""
+def require_display(needed_by: str = "--gui", advice: str = "run it under xvfb-run, or without --gui") -> None:
+    """Raise :class:`pastil.errors.NoDisplayError` (one line, at once) when the GUI cannot open here, naming what
+    ``needed_by`` it and the ``advice``."""
     if problem := display_problem():
-        raise NoDisplayError(problem)
+        raise NoDisplayError(f"no display for {needed_by}: {problem} ({advice})")
 
 
 class Camera(NamedTuple):
