@@ -432,7 +432,9 @@ def build_parser() -> argparse.ArgumentParser:
                                      "figures and tables, and the thesis's claims checked.",
                         "A rerun keeps what is complete.")
     reproduce.add_argument("--out", type=Path, default=DEFAULT_OUT, help=_out_help("output folder", DEFAULT_OUT))
-    reproduce.add_argument("--full", action="store_true", help="the thesis preset's sweep instead of the quick one")
+    reproduce.add_argument("--full", action="store_true",
+                           help="the thesis preset's sweep instead of the quick one, then the one-factor attribution "
+                           "at 10 seeds into OUT/attribution (hours on 2 cores; resumable)")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
     reproduce.add_argument("--workers", type=int,
                            help="local worker processes of the studies and the sweep (default: one per core)")

@@ -7,6 +7,8 @@ grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendi
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
 sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes. Last,
 one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.render`).
+With ``full``, the one-factor attribution follows (:mod:`pastil.attribution`, into ``out/attribution``: hours on
+2 cores, resumable like every sweep).
 """
 
 from __future__ import annotations
@@ -112,7 +114,25 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
         written += _reproduce_profile(profile_folder(out, name), grid, out / "studies", force=force, workers=workers)
     if "default" in grids:
         written += _replays(profile_folder(out, "default"), force=force, workers=workers)
+    if full:
+        written += _attribution(out / "attribution", rounds=rounds, workers=workers, force=force)
     return written
+
+
+def _attribution(folder: Path, *, rounds: int | None, workers: int | None, force: bool) -> list[Path]:
+    """The one-factor attribution at its default seeds into ``folder`` (resumable), and its table and figure.
+
+    Its ``default`` and ``thesis`` columns are sweeps of their own, on the attribution's seeds, rather than the
+    thesis grid's runs: every column then has the same seeds and the same cells, which the comparison needs.
+    """
+    from analysis.attribution import write_attribution
+    from pastil.attribution import run_attribution
+
+    print(f"\n== the attribution (one factor at a time) into {folder} ==", flush=True)
+    run_attribution(folder, rounds=rounds, workers=workers, force=force)
+    tables = write_attribution(folder)
+    print("\n".join(f"  {path}" for path in tables), flush=True)
+    return tables
 
 
 def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:

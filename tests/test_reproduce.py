@@ -205,3 +205,28 @@ def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_
     live.write_bytes(b"")
     remove_stale_partials(out / "studies")
     assert not fake.exists() and live.exists() and not any(p.exists() for p in left)
+
+
+@pytest.mark.parametrize("full", [False, True])
+def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp_path, monkeypatch, full):
+    import analysis.attribution
+    import pastil.attribution
+    import pastil.reproduce as rep
+
+    calls = []
+    monkeypatch.setattr(rep, "_run_studies", lambda folder, **kw: calls.append(("studies", folder)))
+    monkeypatch.setattr(rep, "_reproduce_profile", lambda folder, grid, studies, **kw: calls.append(
+        ("profile", folder, len(grid.blocks[0].seeds))) or [])
+    monkeypatch.setattr(rep, "_replays", lambda folder, **kw: calls.append(("replays", folder)) or [])
+    monkeypatch.setattr(pastil.attribution, "run_attribution", lambda folder, **kw: calls.append(
+        ("attribution", folder, kw)))
+    monkeypatch.setattr(analysis.attribution, "write_attribution", lambda folder: [folder / "attribution.md"])
+    written = reproduce(tmp_path, full=full, workers=1, rounds=2)
+    seeds = 20 if full else 2  # the thesis grid's Push and Lift block, or the quick one's
+    assert calls[:4] == [("studies", tmp_path / "studies"), ("profile", tmp_path, seeds),
+                         ("profile", tmp_path / "profile-thesis", seeds), ("replays", tmp_path)]
+    if full:
+        assert calls[4:] == [("attribution", tmp_path / "attribution", {"rounds": 2, "workers": 1, "force": False})]
+        assert written == [tmp_path / "attribution" / "attribution.md"]
+    else:
+        assert calls[4:] == [] and written == []
