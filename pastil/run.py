@@ -30,7 +30,7 @@ from pastil.policy import Policy
 from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.run_config import RunConfig, resolve_config
-from pastil.sim.world import World
+from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
 from pastil.viewer import Viewer, check_speed
@@ -220,7 +220,12 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)
     with Viewer(speed) if gui else contextlib.nullcontext() as viewer:
-        record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, viewer=viewer)
+        try:
+            record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, viewer=viewer)
+        except SimulatorError:  # PyBullet's at every call once a person closed the window; else a bug to see
+            if viewer is None or not viewer.window.was_closed():
+                raise
+            raise PastilError(f"the window was closed before the run's end; nothing written to {path}") from None
     try:
         return write_run(path, record, force=force), record
     except (OSError, OutputExistsError) as exc:  # e.g. a full disk, or another process wrote the file meanwhile

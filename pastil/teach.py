@@ -55,7 +55,7 @@ from pastil.learning import make_learner
 from pastil.records import RunRecord
 from pastil.run import check_output, check_seed, run_experiment, run_file_name
 from pastil.run_config import RunConfig, resolve_config
-from pastil.sim.world import Camera, GuiWindow, p, require_display
+from pastil.sim.world import Camera, GuiWindow, SimulatorError, p, require_display
 from pastil.tasks.oracles import PDGains, pd_force
 from pastil.teachers import HUMAN, RoundView
 from pastil.viewer import DRAW_PERIOD_S, Pacer, Viewer, check_speed
@@ -632,10 +632,9 @@ def teach(task: str, learner: str, *, seed: int = 0, out_dir: Path = Path("data/
         except UnstableSimulationError as exc:  # e.g. the robot pushed to ten times its joints' rated speeds
             say(f"{exc}; the session ends")
             ended = "unstable"
-        except p.error:  # PyBullet's, once its window is closed; anything else is a bug to see
-            if window is None or p.isConnected(physicsClientId=window.client):
+        except SimulatorError:  # PyBullet's, once its window is closed; anything else is a bug to see
+            if window is None or not window.was_closed():
                 raise
-            window.client = None  # nothing left to disconnect
             ended = "window closed"
         else:
             session.save(lambda: record)  # its final evaluation, shown, gives the last checkpoint's data again

@@ -13,7 +13,7 @@ import pytest
 
 import pastil.sim.world as world_module
 from pastil.cli import main
-from pastil.errors import NoDisplayError
+from pastil.errors import NoDisplayError, PastilError
 from pastil.run import resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
 from pastil.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
@@ -209,3 +209,19 @@ def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the
     assert [len(new) for new in calls["new"]] == [10 + 4] * 3
     assert len(calls["moved"]) >= 3 * 4 * 9 and set(calls["moved"]) <= set.union(*calls["new"])
     _assert_identical(watched, run_experiment("lift", "pastil", cfg, seed=0))
+
+
+def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(display, monkeypatch, tmp_path):
+    monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
+    windows = []
+    monkeypatch.setattr(world_module.GuiWindow, "__init__", lambda self, init=world_module.GuiWindow.__init__: (
+        init(self), windows.append(self))[0])
+
+    def close_at_the_correction(stage, round_index, rounds):
+        if stage == "corr":  # what a person closing the window leaves: a client PyBullet no longer serves
+            world_module.p.disconnect(physicsClientId=windows[0].client)
+
+    with pytest.raises(PastilError, match="the window was closed before the run's end; nothing written to"):
+        run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, rounds=1, assignments=["task.duration_s=0.5"],
+                    gui=True, speed=0, progress=close_at_the_correction)
+    assert windows[0].client is None and not list(tmp_path.glob("*.h5"))

@@ -48,6 +48,8 @@ def _import_pybullet_quietly():
 
 
 p = _import_pybullet_quietly()
+#: What PyBullet raises, e.g. at every call once its window was closed (:meth:`GuiWindow.was_closed`).
+SimulatorError = p.error
 
 from pastil.errors import NoDisplayError
 from pastil.sim import panda
@@ -172,10 +174,14 @@ class GuiWindow:
             p.configureDebugVisualizer(flag, 0, physicsClientId=self.client)
 
     def close(self) -> None:
-        """Close the window (idempotent)."""
-        if self.client is not None:
+        """Close the window (idempotent; nothing to do once a person closed it)."""
+        if self.client is not None and not self.was_closed():
             p.disconnect(physicsClientId=self.client)
-            self.client = None
+        self.client = None
+
+    def was_closed(self) -> bool:
+        """Whether a person closed the window (PyBullet then raises :data:`SimulatorError` at every call)."""
+        return self.client is not None and not p.isConnected(physicsClientId=self.client)
 
     def __enter__(self) -> "GuiWindow":
         return self
