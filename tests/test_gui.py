@@ -225,3 +225,23 @@ def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(disp
         run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, rounds=1, assignments=["task.duration_s=0.5"],
                     gui=True, speed=0, progress=close_at_the_correction)
     assert windows[0].client is None and not list(tmp_path.glob("*.h5"))
+
+
+def test_a_watched_study_builds_all_its_worlds_in_one_window(display, monkeypatch):
+    from pastil.studies import repeatability
+
+    monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
+    connects, connect = [], world_module.p.connect
+
+    def counted_connect(mode, *args, **kw):
+        connects.append(mode)
+        return connect(mode, *args, **kw)
+
+    monkeypatch.setattr(world_module.p, "connect", counted_connect)
+    monkeypatch.setattr(repeatability, "_window", None)
+    watched = repeatability.without_and_with(lambda t, p, v: np.array([0.0, 5.0, 0.0]), n_steps=200, gui=True)
+    repeatability._window.close()
+    assert connects == [world_module.p.GUI]  # the two worlds, and their IK solves, in the one window
+    headless = repeatability.without_and_with(lambda t, p, v: np.array([0.0, 5.0, 0.0]), n_steps=200)
+    for a, b in zip(watched, headless):
+        np.testing.assert_array_equal(a.pose, b.pose)

@@ -6,6 +6,7 @@ starts and ends at rest), the stiffness, and a world with the arm at the traject
 
 from __future__ import annotations
 
+import atexit
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ import numpy as np
 from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.sim import panda
-from pastil.sim.world import World
+from pastil.sim.world import GuiWindow, World
 
 SCHEMA_VERSION = 1
 #: Control-rate length of the Appendix-B trajectory (5.2 s at 1 kHz, as the tasks).
@@ -41,9 +42,24 @@ def reference_trajectory(n_steps: int = N_STEPS, dt_s: float = 0.001) -> np.ndar
     return ref
 
 
+#: The one window the study worlds of this process are built in when watched (``pastil study NAME --gui``): a study
+#: builds a world per trial (140 for the interaction forces), and each would otherwise open a window of its own.
+_window: GuiWindow | None = None
+
+
+def _study_window() -> GuiWindow:
+    """The process's study window, opened at the first watched world (closed at exit)."""
+    global _window
+    if _window is None or _window.client is None:
+        _window = GuiWindow()
+        atexit.register(_window.close)
+    return _window
+
+
 def start_world(position_m, gui: bool = False) -> World:
-    """A fresh world with the arm at rest, gripper down, its control frame at ``position_m``."""
-    world = World(gui=gui)
+    """A fresh world with the arm at rest, gripper down, its control frame at ``position_m``; with ``gui``, built in
+    the process's one study window (the same simulation as a headless world's)."""
+    world = World(window=_study_window()) if gui else World()
     world.reset_arm(world.inverse_kinematics(position_m, panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7))
     return world
 
