@@ -60,7 +60,9 @@ def _timed_pybullet(spent: dict[str, list[float]]):
             setattr(pybullet, name, function)
 
 
-def _profile_once() -> dict[str, float]:
+def push_demonstration():
+    """A Push execution of the demonstration with the oracle, as a run's round 0 makes it, ready to run:
+    ``(cfg, execute)``, ``execute()`` running it in a fresh world and returning its record."""
     from pastil.policy import Policy
     from pastil.run import execute_task
     from pastil.run_config import resolve_config
@@ -68,15 +70,20 @@ def _profile_once() -> dict[str, float]:
 
     cfg = resolve_config("push", "ha-pastil")
     task = make_task("push", cfg.task)
-    n_steps = int(round(task.config.duration_s / cfg.control_dt_s))
-    t = np.arange(n_steps) * cfg.control_dt_s
+    t = np.arange(int(round(task.config.duration_s / cfg.control_dt_s))) * cfg.control_dt_s
     policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
                                        config=cfg.policy)
     reference, stiffness = policy.rollout(t), policy.stiffness(t)
+    return cfg, lambda: execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
+
+
+def _profile_once() -> dict[str, float]:
+    cfg, execute = push_demonstration()
+    n_steps = int(round(cfg.task.duration_s / cfg.control_dt_s))
     spent: dict[str, list[float]] = {}
     with _timed_pybullet(spent):
         start = time.perf_counter()
-        record = execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
+        record = execute()
         total_s = time.perf_counter() - start
     steps = np.asarray(spent["stepSimulation"])
     touching = np.zeros(n_steps, dtype=bool)  # between each contact_start and its contact_end

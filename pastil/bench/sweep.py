@@ -41,21 +41,11 @@ def _per_execution(out: Path) -> dict[str, tuple[float, float]]:
 
 def _push_execution_s() -> float:
     """Wall time of one Push execution of the demonstration with the oracle, timed inside the process."""
-    import numpy as np
+    from pastil.bench.profile import push_demonstration
 
-    from pastil.policy import Policy
-    from pastil.run import execute_task
-    from pastil.run_config import resolve_config
-    from pastil.tasks import make_task
-
-    cfg = resolve_config("push", "ha-pastil")
-    task = make_task("push", cfg.task)
-    t = np.arange(int(round(task.config.duration_s / cfg.control_dt_s))) * cfg.control_dt_s
-    policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
-                                       config=cfg.policy)
-    reference, stiffness = policy.rollout(t), policy.stiffness(t)
+    _, execute = push_demonstration()
     start = time.perf_counter()
-    execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
+    execute()
     return time.perf_counter() - start
 
 
