@@ -245,3 +245,22 @@ def test_a_watched_study_builds_all_its_worlds_in_one_window(display, monkeypatc
     headless = repeatability.without_and_with(lambda t, p, v: np.array([0.0, 5.0, 0.0]), n_steps=200)
     for a, b in zip(watched, headless):
         np.testing.assert_array_equal(a.pose, b.pose)
+
+
+def test_closing_the_window_mid_study_stops_it_in_one_line_and_writes_nothing(display, monkeypatch, tmp_path, capsys):
+    from pastil.studies import repeatability
+
+    monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
+    monkeypatch.setattr(repeatability, "_window", None)
+    execute = repeatability.execute
+
+    def closed_at_the_first_execution(world, *args, **kw):  # a person closing the window as the arm starts
+        world_module.p.disconnect(physicsClientId=repeatability._window.client)
+        return execute(world, *args, **kw)
+
+    monkeypatch.setattr(repeatability, "execute", closed_at_the_first_execution)
+    assert main(["study", "repeatability", "--gui", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "the window was closed before the end of the study repeatability; nothing written" in err
+    assert not list(tmp_path.rglob("*.h5")) and not list(tmp_path.rglob("*.png"))

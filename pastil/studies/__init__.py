@@ -30,9 +30,25 @@ STUDIES: dict[str, tuple[str, str]] = {
 
 
 def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
-    """Run the study called ``name``; return the file it wrote, ``<out_dir>/<name>.h5``."""
+    """Run the study called ``name``; return the file it wrote, ``<out_dir>/<name>.h5``.
+
+    With ``gui``, its worlds are built in the process's one study window; a person closing that window stops the
+    study with :class:`pastil.errors.PastilError` (one line, nothing written), as it stops a watched run.
+    """
     if name not in STUDIES:
         raise ValueError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
     module = importlib.import_module(STUDIES[name][0])
-    return module.run(Path(out_dir), seed=seed, gui=gui, force=force)
+    if not gui:
+        return module.run(Path(out_dir), seed=seed, gui=False, force=force)
+    # watched: the simulator is imported here only, so that a headless study keeps its dependencies its own
+    from pastil.errors import PastilError
+    from pastil.sim.world import SimulatorError
+    from pastil.studies.repeatability import study_window_closed
+
+    try:
+        return module.run(Path(out_dir), seed=seed, gui=True, force=force)
+    except SimulatorError:  # PyBullet's at every call once a person closed the window; else a bug to see
+        if not study_window_closed():
+            raise
+        raise PastilError(f"the window was closed before the end of the study {name}; nothing written") from None
 

@@ -56,6 +56,11 @@ def _study_window() -> GuiWindow:
     return _window
 
 
+def study_window_closed() -> bool:
+    """Whether a person closed the process's study window (PyBullet then raises at every call of its worlds)."""
+    return _window is not None and _window.was_closed()
+
+
 def start_world(position_m, gui: bool = False) -> World:
     """A fresh world with the arm at rest, gripper down, its control frame at ``position_m``; with ``gui``, built in
     the process's one study window (the same simulation as a headless world's)."""
