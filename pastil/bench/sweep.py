@@ -49,9 +49,10 @@ def _push_execution_s() -> float:
     return time.perf_counter() - start
 
 
-def parallel_ceiling(cores: int, repeats: int = 2) -> float:
+def parallel_ceiling(cores: int, repeats: int = 5) -> float:
     """``cores`` × (one process's time alone) / (its time while every core runs the same): the speed-up that
-    independent processes reach on this machine (the median over ``repeats`` interleaved pairs)."""
+    independent processes reach on this machine (the median over ``repeats`` interleaved pairs: with two it read
+    1.70 to 1.87 in runs minutes apart on this shared host)."""
     alone, together = [], []
     # spawned like the sweep's workers; the first round warms them (imports, first loads) and is not measured
     with ProcessPoolExecutor(cores, mp_context=multiprocessing.get_context("spawn")) as pool:
