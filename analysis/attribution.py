@@ -9,8 +9,13 @@ A factor *flips* a claim when the verdict of its one-factor configuration is dec
 from its base's decided verdict; when only one of the two is decided (e.g. every run of a cell failed), the factor is
 listed as leaving the claim *undecided* instead, since missing data says nothing about the claim.
 
-Written into the attribution folder: ``attribution.csv`` (verdicts, "flipped by", "undecided by"),
-``attribution_evidence.csv`` (the evidence of each verdict), ``final_costs.csv`` (final cost per configuration,
+Each verdict is also decided again without each seed in turn (the jackknife, :func:`jackknife`): a verdict is
+*stable* when every such subset reaches it, and a flip is *robust* when the verdicts on both of its sides are. A
+flip that is not robust hangs on one seed's runs: more seeds could undo it.
+
+Written into the attribution folder: ``attribution.csv`` (verdicts, "flipped by", "robustly flipped by",
+"undecided by"), ``attribution_evidence.csv`` (the evidence of each verdict), ``attribution_stability.csv`` (of each
+verdict, how many leave-one-seed-out subsets reach it), ``final_costs.csv`` (final cost per configuration,
 task and learner over seeds), ``attribution.md`` (all three, the legend and the runs behind each column) and the
 figure ``attribution.png``/``.pdf``.
 """
@@ -34,8 +39,8 @@ from pastil.errors import PastilError
 from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
 
-__all__ = ["VERDICTS", "ConfigurationRuns", "configuration_runs", "changes", "claims_table", "evidence_table",
-           "final_cost_table", "figure", "write_attribution"]
+__all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
+           "claims_table", "evidence_table", "stability_table", "final_cost_table", "figure", "write_attribution"]
 
 #: A claim's ``holds`` -> the cell of the table.
 VERDICTS = {True: "supported", False: "NOT supported", None: "not computable"}
@@ -44,6 +49,28 @@ VERDICTS = {True: "supported", False: "NOT supported", None: "not computable"}
 RUN_CLAIMS = tuple(cid for cid, c in claimsmod.CLAIMS.items() if not c.group.startswith("Appendix"))
 #: What a one-factor configuration did to a claim relative to its base (see the module docstring).
 FLIP, UNDECIDED = "flip", "undecided"
+#: Fewest seeds the jackknife needs: with two, each subset holds one seed, on which no claim's t-test is decided.
+JACKKNIFE_MIN_SEEDS = 3
+
+
+@dataclass(frozen=True)
+class Stability:
+    """Of each claim's verdict on a configuration's runs, how many leave-one-seed-out subsets reach it.
+
+    Attributes
+    ----------
+    agreeing : tuple of int
+        Per claim, the subsets whose verdict (supported, not supported or not computable) is the one on all seeds.
+    subsets : int
+        The subsets: one per seed, or 0 when there are fewer than :data:`JACKKNIFE_MIN_SEEDS` seeds.
+    """
+
+    agreeing: tuple[int, ...]
+    subsets: int
+
+    def stable(self, i: int) -> bool | None:
+        """Whether every subset reaches claim ``i``'s verdict; None without subsets."""
+        return None if not self.subsets else self.agreeing[i] == self.subsets
 
 
 @dataclass(frozen=True)
@@ -97,6 +124,22 @@ def configuration_runs(out: str | Path, name: str) -> ConfigurationRuns | None:
         run_time_s=float(sum(r.get("wall_s", 0.0) for r in own["runs"])))
 
 
+def jackknife(paths: Sequence[Path], claims: Sequence[str] = RUN_CLAIMS) -> tuple[list[claimsmod.Verdict], Stability]:
+    """The verdicts of ``claims`` on the runs ``paths``, and their :class:`Stability`: each verdict decided again
+    on the runs of every seed but one, for each seed (from the runs read once,
+    :meth:`analysis.claims.Evidence.without_seed`)."""
+    evidence = claimsmod.Evidence(paths)
+    verdicts = claimsmod.decide(evidence, claims)
+    seeds = evidence.seeds
+    if len(seeds) < JACKKNIFE_MIN_SEEDS:
+        return verdicts, Stability((0,) * len(verdicts), 0)
+    agreeing = np.zeros(len(verdicts), dtype=int)
+    for seed in seeds:
+        subset = claimsmod.decide(evidence.without_seed(seed), claims)
+        agreeing += [a.holds == b.holds for a, b in zip(verdicts, subset)]
+    return verdicts, Stability(tuple(int(n) for n in agreeing), len(seeds))
+
+
 def _claim_count(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> int:
     counts = {len(v) for v in verdicts.values()}
     if len(counts) > 1:
@@ -138,21 +181,42 @@ def _labels(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> list[str]:
     return [f"{first[i].claim.id}: {first[i].claim.text}" for i in range(n)]
 
 
-def claims_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]],
-                 bases: Mapping[str, str | None]) -> pd.DataFrame:
+def claims_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]], bases: Mapping[str, str | None],
+                 stability: Mapping[str, Stability] | None = None) -> pd.DataFrame:
     """Claims × configurations: a ``claim`` column, one column of :data:`VERDICTS` per configuration (in the
-    order of ``verdicts``), then ``flipped by`` and ``undecided by`` (configurations, ``"; "``-separated).
+    order of ``verdicts``), then ``flipped by``, ``robustly flipped by`` (the flips whose two verdicts are both
+    stable, :class:`Stability`) and ``undecided by`` (configurations, ``"; "``-separated).
 
-    See :func:`changes` for the arguments.
+    See :func:`changes` for ``verdicts`` and ``bases``; without ``stability`` no flip is called robust.
     """
     change = changes(verdicts, bases)
+    stability = stability or {}
+
+    def robust(name: str, i: int) -> bool:
+        sides = (name, bases[name])
+        return all(side in stability and stability[side].stable(i) for side in sides)
+
     rows = []
     for i, label in enumerate(_labels(verdicts)):
         row = {"claim": label} | {name: VERDICTS[claims[i].holds] for name, claims in verdicts.items()}
-        row["flipped by"] = "; ".join(name for name in verdicts if change[name][i] == FLIP)
+        flips = [name for name in verdicts if change[name][i] == FLIP]
+        row["flipped by"] = "; ".join(flips)
+        row["robustly flipped by"] = "; ".join(name for name in flips if robust(name, i))
         row["undecided by"] = "; ".join(name for name in verdicts if change[name][i] == UNDECIDED)
         rows.append(row)
-    return pd.DataFrame(rows, columns=["claim", *verdicts, "flipped by", "undecided by"])
+    return pd.DataFrame(rows, columns=["claim", *verdicts, "flipped by", "robustly flipped by", "undecided by"])
+
+
+def stability_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]],
+                    stability: Mapping[str, Stability]) -> pd.DataFrame:
+    """Claims × configurations, each cell "k/n": k of the n leave-one-seed-out subsets reach that verdict ("–"
+    under :data:`JACKKNIFE_MIN_SEEDS` seeds)."""
+    def cell(s: Stability, i: int) -> str:
+        return f"{s.agreeing[i]}/{s.subsets}" if s.subsets else "–"
+
+    rows = [{"claim": label} | {name: cell(stability[name], i) for name in verdicts}
+            for i, label in enumerate(_labels(verdicts))]
+    return pd.DataFrame(rows, columns=["claim", *verdicts])
 
 
 def evidence_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> pd.DataFrame:
@@ -183,15 +247,16 @@ def final_cost_table(runs: Mapping[str, ConfigurationRuns]) -> pd.DataFrame:
 
 
 def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Path,
-           name: str = "attribution") -> list[Path]:
+           name: str = "attribution", stability: Mapping[str, Stability] | None = None) -> list[Path]:
     """The claims × configurations grid: green supported, red not supported, grey not computable; a black frame
-    around each verdict a factor flipped. Saved as PNG and PDF (:func:`analysis.style.save`)."""
+    around each verdict a factor flipped; hatched, a verdict that some leave-one-seed-out subset does not reach
+    (``stability``). Saved as PNG and PDF (:func:`analysis.style.save`)."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch, Rectangle
 
     style.setup()
-    names = [c for c in table.columns if c not in ("claim", "flipped by", "undecided by")]
+    names = [c for c in table.columns if c not in ("claim", "flipped by", "robustly flipped by", "undecided by")]
     code = {"not computable": 0, "NOT supported": 1, "supported": 2}
     colours = ["#bdbdbd", "#d6604d", "#4dac26"]
     grid = np.array([[code[v] for v in table[n]] for n in names]).T
@@ -206,6 +271,10 @@ def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Pa
         for i, what in enumerate(change.get(n, ())):
             if what == FLIP:
                 ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, edgecolor="black", linewidth=2.0))
+        for i in range(len(table)):
+            if stability and n in stability and stability[n].stable(i) is False:
+                ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, edgecolor="white", linewidth=0.0,
+                                       hatch="////"))
     for j, n in enumerate(names[1:], start=1):
         if CONFIGURATIONS[n].base is None:  # a profile starts the group of its one-factor configurations
             ax.axvline(j - 0.5, color="black", linewidth=1.0)
@@ -217,7 +286,9 @@ def figure(table: pd.DataFrame, change: Mapping[str, Sequence[str]], out_dir: Pa
     ax.grid(which="minor", color="white", linewidth=1.0)
     ax.tick_params(which="minor", length=0)
     ax.legend(handles=[Patch(color=c, label=label) for label, c in zip(code, colours)]
-              + [Patch(facecolor="none", edgecolor="black", linewidth=2.0, label="flipped from\nits profile")],
+              + [Patch(facecolor="none", edgecolor="black", linewidth=2.0, label="flipped from\nits profile"),
+                 Patch(facecolor="#9e9e9e", edgecolor="white", hatch="////",
+                       label="another verdict\nwith one seed\nleft out")],
               loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
     ax.set_title("The thesis's claims, one factor at a time", fontsize=9)
     return style.save(fig, out_dir, name)
@@ -277,21 +348,29 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
     absent = [n for n in wanted if n not in runs and configurations is not None]
     if absent:
         print(f"attribution: no folder yet for {', '.join(absent)}; left out")
-    verdicts = {name: claimsmod.evaluate(list(r.paths), claims=RUN_CLAIMS) for name, r in runs.items()}
+    verdicts, stability = {}, {}
+    for name, r in runs.items():
+        verdicts[name], stability[name] = jackknife(list(r.paths))
     bases = {name: CONFIGURATIONS[name].base for name in runs}
-    table, change = claims_table(verdicts, bases), changes(verdicts, bases)
-    evidence = evidence_table(verdicts)
+    table, change = claims_table(verdicts, bases, stability), changes(verdicts, bases)
+    evidence, stable = evidence_table(verdicts), stability_table(verdicts, stability)
     costs = final_cost_table(runs)
 
-    written = [out / "attribution.csv", out / "attribution_evidence.csv", out / "final_costs.csv"]
+    written = [out / "attribution.csv", out / "attribution_evidence.csv", out / "attribution_stability.csv",
+               out / "final_costs.csv"]
     table.to_csv(written[0], index=False)
     evidence.to_csv(written[1], index=False)
+    stable.to_csv(written[2], index=False)
     # every digit, as analysis.tables: the CSV is for further analysis, the Markdown for reading
-    costs.to_csv(written[2], index=False, float_format="%.17g")
+    costs.to_csv(written[3], index=False, float_format="%.17g")
     text = ["# Attribution: the thesis's claims under one factor at a time", "",
             "A factor *flips* a claim when its configuration's verdict differs from its profile's (both decided); "
-            "*undecided by* names those where only one of the two could be checked. Evidence of every verdict: "
-            "`attribution_evidence.csv`.", "", _markdown(table),
+            "*undecided by* names those where only one of the two could be checked. A flip is *robust* when both "
+            "verdicts are reached again with any one seed left out (the jackknife below). Evidence of every "
+            "verdict: `attribution_evidence.csv`.", "", _markdown(table),
+            "## Stability: how many leave-one-seed-out subsets reach each verdict", "",
+            f"k/n: k of the n subsets (one seed left out each) reach the verdict on all seeds; – under "
+            f"{JACKKNIFE_MIN_SEEDS} seeds.", "", _markdown(stable),
             "## Final cost, mean over seeds (per-seed spread in `final_costs.csv`)", "",
             _markdown(_wide_costs(costs, list(runs))),
             "## Configurations and their runs", "",
@@ -299,4 +378,4 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
             _markdown(_runs_table(runs))]
     written.append(out / "attribution.md")
     written[-1].write_text("\n".join(text))
-    return written + figure(table, change, out)
+    return written + figure(table, change, out, stability=stability)

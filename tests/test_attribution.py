@@ -24,6 +24,7 @@ from pastil.run import resolve_config
 from pastil.sweep.driver import Summary
 from pastil.tasks import TASKS
 from pastil.variants import VARIANTS
+from test_claims import finals
 
 
 def _flat(cfg) -> dict:
@@ -149,8 +150,9 @@ def test_a_factor_flips_a_claim_exactly_when_the_decided_verdict_changes():
                 "thesis-inertia": _claims(True, True, None, True, True)}
     bases = {n: CONFIGURATIONS[n].base for n in verdicts}
     table = attribution_analysis.claims_table(verdicts, bases)
-    assert list(table.columns) == ["claim", *verdicts, "flipped by", "undecided by"]
+    assert list(table.columns) == ["claim", *verdicts, "flipped by", "robustly flipped by", "undecided by"]
     assert list(table["flipped by"]) == ["default+inertia; thesis-inertia", "default+forcing", "", "", ""]
+    assert list(table["robustly flipped by"]) == [""] * 5  # no jackknife, no robust flip
     assert list(table["undecided by"]) == ["", "", "default+inertia", "default+forcing", ""]
     assert list(table["default+inertia"]) == ["NOT supported", "NOT supported", "supported", "supported",
                                               "not computable"]
@@ -162,12 +164,48 @@ def test_a_factor_flips_a_claim_exactly_when_the_decided_verdict_changes():
         attribution_analysis.claims_table({"default": _claims(True), "thesis": _claims(True, True)}, bases)
 
 
+def test_a_flip_is_robust_only_when_both_its_verdicts_survive_leaving_out_any_one_seed():
+    verdicts = {"default": _claims(True, True), "default+inertia": _claims(False, False),
+                "thesis": _claims(True, True), "thesis-inertia": _claims(False, True)}
+    bases = {n: CONFIGURATIONS[n].base for n in verdicts}
+    stability = {"default": attribution_analysis.Stability((4, 4), 4),
+                 "default+inertia": attribution_analysis.Stability((4, 3), 4),
+                 "thesis": attribution_analysis.Stability((0, 0), 0),  # under three seeds: no subsets
+                 "thesis-inertia": attribution_analysis.Stability((0, 0), 0)}
+    table = attribution_analysis.claims_table(verdicts, bases, stability)
+    assert list(table["flipped by"]) == ["default+inertia; thesis-inertia", "default+inertia"]
+    assert list(table["robustly flipped by"]) == ["default+inertia", ""]
+    cells = attribution_analysis.stability_table(verdicts, stability)
+    assert list(cells["default+inertia"]) == ["4/4", "3/4"] and list(cells["thesis"]) == ["–", "–"]
+
+
+def test_the_jackknife_finds_the_verdict_that_hangs_on_one_seed(tmp_path):
+    # Lift: HA-PASTIL ends at 0.10 in every seed; PASTIL at 0.12, except 0.02 in seed 2. On all three seeds PASTIL's
+    # mean (0.0867) is the lowest, so "HA-PASTIL lowest" fails; without seed 2 it holds, without seed 0 or 1 not.
+    paths = finals(tmp_path, "lift", {"ha-pastil": [0.10] * 3, "pastil": [0.12, 0.12, 0.02],
+                                      "position-only": [0.5] * 3, "mean-var": [0.5] * 3})
+    verdicts, stability = attribution_analysis.jackknife(paths, claims=("lift-lowest", "push-lowest"))
+    assert [v.status for v in verdicts] == [NOT_SUPPORTED, NOT_COMPUTABLE]
+    assert stability == attribution_analysis.Stability((2, 3), 3)  # a missing task stays missing in every subset
+    assert [stability.stable(0), stability.stable(1)] == [False, True]
+    # a subset is the same evidence as the files of its seeds alone
+    from analysis.claims import Evidence, evaluate
+    evidence = Evidence(paths)
+    without = evidence.without_seed(2)
+    kept = [p for p in paths if not p.stem.endswith("seed002")]
+    assert evidence.seeds == [0, 1, 2] and without.seeds == [0, 1] and without.paths == kept
+    assert without.costs.reset_index(drop=True).equals(Evidence(kept).costs.reset_index(drop=True))
+    assert ([v.status for v in attribution_analysis.claimsmod.decide(without, ("lift-lowest",))]
+            == [v.status for v in evaluate(kept, claims=("lift-lowest",))] == [SUPPORTED])
+    assert len(evidence.paths) == 12  # the subset leaves its source whole
+
+
 TINY = ["--tasks", "push", "--learners", "ha-pastil,pastil", "--seeds", "0", "--rounds", "1",
         "--set", "task.duration_s=2.5", "--workers", "1"]
 #: Two configurations with runs of their own, and one (lift-z-rise, on Push) that borrows all of its profile's.
 CONFIGS = "default+inertia,default+lift-z-rise"
-OUTPUTS = ("attribution.csv", "attribution_evidence.csv", "final_costs.csv", "attribution.md", "attribution.png",
-           "attribution.pdf")
+OUTPUTS = ("attribution.csv", "attribution_evidence.csv", "attribution_stability.csv", "final_costs.csv",
+           "attribution.md", "attribution.png", "attribution.pdf")
 
 
 def _state(out: Path) -> tuple[dict, dict]:
@@ -193,7 +231,9 @@ def test_tiny_attribution_writes_its_table_and_resumes_without_running(tiny):
     assert len(runs) == 4 and outputs["attribution.png"] and outputs["attribution.pdf"]
     table = pd.read_csv(out / "attribution.csv", keep_default_na=False)
     assert list(table.columns) == ["claim", "default", "default+inertia", "default+lift-z-rise", "flipped by",
-                                   "undecided by"]
+                                   "robustly flipped by", "undecided by"]
+    # one seed: no jackknife
+    assert set(pd.read_csv(out / "attribution_stability.csv").iloc[:, 1:].to_numpy().ravel()) == {"–"}
     assert set(table.iloc[:, 1:4].to_numpy().ravel()) <= set(attribution_analysis.VERDICTS.values())
     # the lift-z-rise column is its profile's runs, so it agrees with it everywhere
     assert (table["default+lift-z-rise"] == table["default"]).all()
@@ -220,18 +260,20 @@ def test_analysis_alone_reads_the_folders_and_marks_a_flip(tiny, tmp_path, monke
         (out / name).unlink()
     inertia_runs = []
 
-    def fabricated(paths, claims=None):
+    def fabricated(paths):
         # a verdict that depends on which configuration's folder the runs come from
         inertia = any("default+inertia" in str(p) for p in paths)
         inertia_runs.append(inertia)
-        return _claims(not inertia, True)
+        return _claims(not inertia, True), attribution_analysis.Stability((3, 2), 3)
 
-    monkeypatch.setattr(attribution_analysis.claimsmod, "evaluate", fabricated)
+    monkeypatch.setattr(attribution_analysis, "jackknife", fabricated)
     assert main(["attribution", "--out", str(out), "--analyse-only"]) == 0
     assert all((out / name).is_file() for name in OUTPUTS)
     assert sorted(inertia_runs) == [False, False, True]
     table = pd.read_csv(out / "attribution.csv", keep_default_na=False)
     assert list(table["flipped by"]) == ["default+inertia", ""]
+    assert list(table["robustly flipped by"]) == ["default+inertia", ""]  # both sides reached by 3 of 3 subsets
+    assert list(pd.read_csv(out / "attribution_stability.csv")["default"]) == ["3/3", "2/3"]
     capsys.readouterr()
     assert main(["attribution", "--out", str(tmp_path / "empty"), "--analyse-only"]) == 1
     assert "no configuration of the attribution has a sweep folder" in capsys.readouterr().err

@@ -22,6 +22,7 @@ from analysis.claims.registry import (
     SUPPORTED,
     Claim,
     Verdict,
+    decide,
     evaluate,
     report,
     table,
@@ -29,4 +30,4 @@ from analysis.claims.registry import (
 )
 
 __all__ = ["ALPHA", "CLAIMS", "GROUPS", "NOT_COMPUTABLE", "NOT_SUPPORTED", "SUPPORTED", "Claim", "Verdict", "Evidence",
-           "NotComputable", "evaluate", "report", "table", "write_scorecard"]
+           "NotComputable", "decide", "evaluate", "report", "table", "write_scorecard"]

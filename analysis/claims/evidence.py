@@ -6,6 +6,7 @@ the registry turns that into the verdict "not computable", never into "supported
 
 from __future__ import annotations
 
+import copy
 import functools
 import os
 from pathlib import Path
@@ -47,8 +48,9 @@ class Evidence:
     def __init__(self, runs: Iterable[str | os.PathLike] = (), studies: str | os.PathLike | Mapping | None = None):
         self.paths = [Path(p) for p in runs]
         # one configuration, one file per seed: what the claims' seed-by-seed tables assume
-        self._identities = [(p, (c.task, c.learner, c.variant))
-                            for p, c in zip(self.paths, check_one_configuration(self.paths))]
+        configurations = check_one_configuration(self.paths)
+        self._identities = [(p, (c.task, c.learner, c.variant)) for p, c in zip(self.paths, configurations)]
+        self._seeds = [c.seed for c in configurations]
         self._records: dict[Path, RunRecord] = {}
         if studies is None:
             self._study_paths: dict[str, Path] = {}
@@ -56,6 +58,24 @@ class Evidence:
             self._study_paths = {name: Path(p) for name, p in studies.items()}
         else:
             self._study_paths = {p.stem: p for p in sorted(Path(studies).glob("*.h5"))}
+
+    @property
+    def seeds(self) -> list[int]:
+        """The seeds of the runs, each once, in increasing order."""
+        return sorted(set(self._seeds))
+
+    def without_seed(self, seed: int) -> "Evidence":
+        """The same evidence without the runs of ``seed`` (a jackknife subset, :mod:`analysis.attribution`).
+
+        It shares the runs already read and filters the cost table already built, so no file is read again.
+        """
+        kept = [i for i, s in enumerate(self._seeds) if s != seed]
+        subset = copy.copy(self)  # shallow: the cache of read runs is shared
+        subset.paths = [self.paths[i] for i in kept]
+        subset._identities = [self._identities[i] for i in kept]
+        subset._seeds = [self._seeds[i] for i in kept]
+        subset.__dict__["costs"] = self.costs[self.costs.seed != seed]
+        return subset
 
     # ------------------------------------------------------------------------------------------------- runs
 

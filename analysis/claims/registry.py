@@ -127,7 +127,12 @@ def evaluate(runs: Iterable = (), studies=None, claims: Iterable[str] | None = N
     studies : path or mapping, optional
         The studies' folder or files (:class:`~analysis.claims.evidence.Evidence`).
     """
-    evidence = Evidence(runs, studies)
+    return decide(Evidence(runs, studies), claims)
+
+
+def decide(evidence: Evidence, claims: Iterable[str] | None = None) -> list[Verdict]:
+    """Decide every registered claim (or those of ``claims``, by id) on ``evidence`` already gathered, e.g. a subset
+    of it (:meth:`~analysis.claims.evidence.Evidence.without_seed`)."""
     verdicts = []
     for cid in (CLAIMS if claims is None else claims):
         claim = CLAIMS[cid]
