@@ -40,7 +40,8 @@ from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
-           "claims_table", "evidence_table", "stability_table", "final_cost_table", "figure", "write_attribution"]
+           "claims_table", "evidence_table", "stability_table", "explanation_table", "final_cost_table", "figure",
+           "write_attribution"]
 
 #: A claim's ``holds`` -> the cell of the table.
 VERDICTS = {True: "supported", False: "NOT supported", None: "not computable"}
@@ -226,6 +227,62 @@ def evidence_table(verdicts: Mapping[str, Sequence[claimsmod.Verdict]]) -> pd.Da
     return pd.DataFrame(rows, columns=["claim", *verdicts])
 
 
+#: A verdict as the explanation table shows it.
+MARKS = {"supported": "✔", "NOT supported": "✘", "not computable": "?"}
+
+
+def explanation_table(table: pd.DataFrame, stability: Mapping[str, Stability]) -> pd.DataFrame | None:
+    """Per claim, in words, what explains its verdicts: ``claim`` (its id), ``thesis profile``, ``default`` (✔, ✘
+    or ?, with ° when some leave-one-seed-out subset reaches another verdict) and ``what explains it``.
+
+    The words follow the two profiles' verdicts: held by both; failing only under the thesis profile (which of its
+    ``thesis-`` configurations makes it hold there); holding only there (the ``default+`` configurations that
+    explain it, or "the thesis profile as a whole" when none does, and the ``thesis-`` ones that undo it); failing
+    under both ("unexplained" when no ``default+`` configuration makes it hold). A flip that is not robust
+    (:func:`claims_table`) carries °; the configurations whose runs diverged are named last. None when ``table``
+    lacks a profile's column.
+    """
+    if not {"default", "thesis"} <= set(table.columns):
+        return None
+
+    def mark(row, name: str) -> str:
+        shaky = name in stability and stability[name].stable(row.name) is False
+        return MARKS[row[name]] + ("°" if shaky else "")
+
+    def listed(row, column: str) -> list[str]:
+        return [name for name in row[column].split("; ") if name]
+
+    def names(configurations: list[str], robust: set[str]) -> str:
+        return " or ".join(f"`{f}`" + ("" if f in robust else "°") for f in configurations)
+
+    rows = []
+    for _, row in table.iterrows():
+        flips, robust = listed(row, "flipped by"), set(listed(row, "robustly flipped by"))
+        ours = [f for f in flips if CONFIGURATIONS[f].base == "default"]
+        back = [f for f in flips if CONFIGURATIONS[f].base == "thesis"]
+
+        held = {name: row[name] == "supported" for name in ("default", "thesis")}
+        if held["default"] and held["thesis"]:
+            parts = ["holds under both"]
+        elif held["default"]:
+            parts = ["fails only under the thesis profile; " + (f"{names(back, robust)} makes it hold" if back
+                                                                 else "no single factor makes it hold there")]
+        elif held["thesis"]:
+            parts = [f"explained by **{names(ours, robust)}**, which makes it hold" if ours
+                     else "the thesis profile as a whole: no `default+` configuration makes it hold"]
+            parts += [f"{names(back, robust)} makes it fail"] if back else []
+        else:
+            parts = ["fails under both; " + (f"{names(ours, robust)} makes it hold" if ours
+                                             else "**unexplained**: no `default+` configuration makes it hold")]
+            parts += [f"{names(back, robust)} makes it hold"] if back else []
+        undecided = listed(row, "undecided by")
+        if undecided:
+            parts.append(f"not computable under {', '.join(f'`{u}`' for u in undecided)} (runs diverged)")
+        rows.append({"claim": row.claim.split(":")[0], "thesis profile": mark(row, "thesis"),
+                     "default": mark(row, "default"), "what explains it": "; ".join(parts)})
+    return pd.DataFrame(rows, columns=["claim", "thesis profile", "default", "what explains it"])
+
+
 def final_cost_table(runs: Mapping[str, ConfigurationRuns]) -> pd.DataFrame:
     """Final cost per configuration, task and learner over seeds: columns ``configuration, task, learner,
     n_seeds, final_cost`` (mean) and ``std`` (ddof = 1), in table, task and learner order."""
@@ -354,6 +411,7 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
     bases = {name: CONFIGURATIONS[name].base for name in runs}
     table, change = claims_table(verdicts, bases, stability), changes(verdicts, bases)
     evidence, stable = evidence_table(verdicts), stability_table(verdicts, stability)
+    explained = explanation_table(table, stability)
     costs = final_cost_table(runs)
 
     written = [out / "attribution.csv", out / "attribution_evidence.csv", out / "attribution_stability.csv",
@@ -368,6 +426,10 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
             "*undecided by* names those where only one of the two could be checked. A flip is *robust* when both "
             "verdicts are reached again with any one seed left out (the jackknife below). Evidence of every "
             "verdict: `attribution_evidence.csv`.", "", _markdown(table),
+            *([] if explained is None else [
+                "## What explains each verdict", "",
+                "✔ supported, ✘ not supported, ? not computable; ° a verdict, or a flip with a verdict, that some "
+                "leave-one-seed-out subset does not reach.", "", _markdown(explained)]),
             "## Stability: how many leave-one-seed-out subsets reach each verdict", "",
             f"k/n: k of the n subsets (one seed left out each) reach the verdict on all seeds; – under "
             f"{JACKKNIFE_MIN_SEEDS} seeds.", "", _markdown(stable),

@@ -277,3 +277,32 @@ def test_analysis_alone_reads_the_folders_and_marks_a_flip(tiny, tmp_path, monke
     capsys.readouterr()
     assert main(["attribution", "--out", str(tmp_path / "empty"), "--analyse-only"]) == 1
     assert "no configuration of the attribution has a sweep folder" in capsys.readouterr().err
+
+
+def test_the_explanation_names_the_factors_by_the_profiles_verdicts_and_marks_what_hangs_on_one_seed():
+    s, n, c = "supported", "NOT supported", "not computable"
+    table = pd.DataFrame([
+        # claim, default, default+inertia, thesis, thesis-inertia, flipped, robust, undecided
+        ("a: both", s, s, s, s, "", "", ""),
+        ("b: thesis only", n, s, s, n, "default+inertia; thesis-inertia", "default+inertia", ""),
+        ("c: ours only", s, s, n, n, "", "", ""),
+        ("d: neither", n, n, n, s, "thesis-inertia", "thesis-inertia", "default+inertia"),
+        ("e: neither, with data missing", n, c, n, n, "", "", "default+inertia"),
+    ], columns=["claim", "default", "default+inertia", "thesis", "thesis-inertia", "flipped by",
+                "robustly flipped by", "undecided by"])
+    stability = {"default": attribution_analysis.Stability((3, 3, 3, 3, 3), 3),
+                 "thesis": attribution_analysis.Stability((3, 3, 2, 3, 3), 3)}
+    explained = attribution_analysis.explanation_table(table, stability)
+    assert list(explained.claim) == ["a", "b", "c", "d", "e"]
+    assert list(explained["thesis profile"]) == ["✔", "✔", "✘°", "✘", "✘"]
+    assert list(explained["default"]) == ["✔", "✘", "✔", "✘", "✘"]
+    assert list(explained["what explains it"]) == [
+        "holds under both",
+        "explained by **`default+inertia`**, which makes it hold; `thesis-inertia`° makes it fail",
+        "fails only under the thesis profile; no single factor makes it hold there",
+        "fails under both; **unexplained**: no `default+` configuration makes it hold; `thesis-inertia` makes it "
+        "hold; not computable under `default+inertia` (runs diverged)",
+        "fails under both; **unexplained**: no `default+` configuration makes it hold; not computable under "
+        "`default+inertia` (runs diverged)",
+    ]
+    assert attribution_analysis.explanation_table(table.drop(columns="thesis"), stability) is None
