@@ -40,8 +40,8 @@ from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
-           "claims_table", "evidence_table", "stability_table", "explanation_table", "final_cost_table", "figure",
-           "write_attribution"]
+           "claims_table", "evidence_table", "stability_table", "explanation_table", "explanation_counts",
+           "final_cost_table", "figure", "write_attribution"]
 
 #: A claim's ``holds`` -> the cell of the table.
 VERDICTS = {True: "supported", False: "NOT supported", None: "not computable"}
@@ -283,6 +283,17 @@ def explanation_table(table: pd.DataFrame, stability: Mapping[str, Stability]) -
     return pd.DataFrame(rows, columns=["claim", "thesis profile", "default", "what explains it"])
 
 
+def explanation_counts(explained: pd.DataFrame) -> str:
+    """One line counting the claims of :func:`explanation_table` by the profiles' verdicts."""
+    held = {name: explained[name].str.startswith("✔") for name in ("default", "thesis profile")}
+    unexplained = explained["what explains it"].str.contains("unexplained", regex=False)
+    both_fail = ~held["default"] & ~held["thesis profile"]
+    return (f"Of the {len(explained)} run claims, {int((held['default'] & held['thesis profile']).sum())} hold under "
+            f"both profiles, {int(both_fail.sum())} fail under both ({int((both_fail & unexplained).sum())} of "
+            f"them unexplained), {int((held['thesis profile'] & ~held['default']).sum())} hold only under the thesis "
+            f"profile and {int((held['default'] & ~held['thesis profile']).sum())} only under ours.")
+
+
 def final_cost_table(runs: Mapping[str, ConfigurationRuns]) -> pd.DataFrame:
     """Final cost per configuration, task and learner over seeds: columns ``configuration, task, learner,
     n_seeds, final_cost`` (mean) and ``std`` (ddof = 1), in table, task and learner order."""
@@ -429,7 +440,8 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
             *([] if explained is None else [
                 "## What explains each verdict", "",
                 "✔ supported, ✘ not supported, ? not computable; ° a verdict, or a flip with a verdict, that some "
-                "leave-one-seed-out subset does not reach.", "", _markdown(explained)]),
+                "leave-one-seed-out subset does not reach.", "", _markdown(explained), explanation_counts(explained),
+                ""]),
             "## Stability: how many leave-one-seed-out subsets reach each verdict", "",
             f"k/n: k of the n subsets (one seed left out each) reach the verdict on all seeds; – under "
             f"{JACKKNIFE_MIN_SEEDS} seeds.", "", _markdown(stable),

@@ -305,4 +305,7 @@ def test_the_explanation_names_the_factors_by_the_profiles_verdicts_and_marks_wh
         "fails under both; **unexplained**: no `default+` configuration makes it hold; not computable under "
         "`default+inertia` (runs diverged)",
     ]
+    assert attribution_analysis.explanation_counts(explained) == (
+        "Of the 5 run claims, 1 hold under both profiles, 2 fail under both (2 of them unexplained), 1 hold only "
+        "under the thesis profile and 1 only under ours.")
     assert attribution_analysis.explanation_table(table.drop(columns="thesis"), stability) is None

@@ -79,3 +79,21 @@ def test_make_installs_the_exact_versions_that_setup_cfg_allows():
         assert name in pins, f"{name} has no exact version in constraints.txt"
     makefile = (ROOT / "Makefile").read_text()
     assert makefile.count("pip install -q -c constraints.txt -e") == 2  # make reproduce and make test
+
+
+def test_the_results_page_quotes_the_attribution_s_explanation_as_written():
+    # results.md pastes the table that `pastil attribution` wrote into docs/attribution/attribution.md; a rerun of
+    # the attribution that moved a verdict, without the page following, fails here
+    written = (ROOT / "docs" / "attribution" / "attribution.md").read_text()
+    explained = written.split("## What explains each verdict")[1].split("\n## ")[0]
+    rows = [line for line in explained.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
+    page = (ROOT / "docs" / "results.md").read_text()
+    assert len(rows) == 24 + 1  # the run claims and the rule under the header
+    assert all(re.sub(r" {2,}", " ", row) in page for row in rows if not row.startswith("| ---"))
+    counts = re.search(r"Of the 24 run claims, (\d+) hold under both profiles, (\d+) fail under both \((\d+) of them "
+                       r"unexplained\), (\d+) hold only under the thesis profile and (\d+) only under ours", explained)
+    held, failed, unexplained, thesis_only, ours_only = counts.groups()
+    assert (f"**{held} hold under both profiles.**" in page and f"**{failed} fail under both.**" in page
+            and f"{unexplained} of them no single factor makes hold under ours" in page
+            and f"**{thesis_only} fail under ours and hold under the thesis profile.**" in page
+            and f"**{ours_only} hold under ours and fail under the thesis profile:**" in page)
