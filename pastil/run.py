@@ -29,7 +29,7 @@ from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
 from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
-from pastil.run_config import RunConfig, resolve_config
+from pastil.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
@@ -110,8 +110,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     n_ctrl = int(round(task.config.duration_s / cfg.control_dt_s))
     t_ctrl = np.arange(n_ctrl) * cfg.control_dt_s
     t_log = t_ctrl[:: cfg.log_every]
-    policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
-                                       config=cfg.policy)
+    policy = Policy.from_demonstration(*task.demonstration(rate_hz=check_log_rate(cfg)), config=cfg.policy)
     if start is not None:
         last = start.rounds[-1]
         policy = dataclasses.replace(policy, w_k=last.w_k, w_p=last.w_p)

@@ -6,6 +6,8 @@ and ``--set``, without the simulator: the analysis resolves a file's defaults to
 from __future__ import annotations
 
 import dataclasses
+import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -130,6 +132,32 @@ class RunConfig:
     def stiffness_bounds_n_per_m(self) -> tuple[float, float]:
         """The stiffness bounds of the policy, which the controller checks and c_s normalises by."""
         return self.policy.stiffness_min_n_per_m, self.policy.stiffness_max_n_per_m
+
+
+#: The rate of every stored trajectory and of learning (every 10th step of the 1 kHz loop): the rates of the
+#: learners, their tuning and the DMP fit of the demonstration all assume it.
+LEARNING_RATE_HZ = 100.0
+
+
+class LogRateWarning(UserWarning):
+    """A run logs and learns at another rate than :data:`LEARNING_RATE_HZ`."""
+
+
+def check_log_rate(cfg: RunConfig) -> float:
+    """The rate ``cfg`` logs and learns at, Hz; warn when it is not :data:`LEARNING_RATE_HZ`.
+
+    ``control_dt_s`` and ``log_every`` set it together, so a changed control rate alone changes what a learner's
+    rates mean (its updates sum over the logged samples): warned, not refused, since studying that is legitimate.
+    """
+    rate_hz = 1.0 / (cfg.log_every * cfg.control_dt_s)
+    if not math.isclose(rate_hz, LEARNING_RATE_HZ, rel_tol=1e-9):
+        keep = 1.0 / (LEARNING_RATE_HZ * cfg.control_dt_s)
+        fits = round(keep) >= 1 and math.isclose(keep, round(keep), rel_tol=1e-9)
+        advice = f"; log_every={round(keep)} keeps {LEARNING_RATE_HZ:g} Hz" if fits else ""
+        warnings.warn(f"logging and learning at {rate_hz:g} Hz (control_dt_s {cfg.control_dt_s:g} s, log_every "
+                      f"{cfg.log_every}), not the {LEARNING_RATE_HZ:g} Hz the learners' rates and their tuning "
+                      f"assume{advice}", LogRateWarning, stacklevel=2)
+    return rate_hz
 
 
 def resolve_config(task: str, learner: str, variant: str = "default", *, profile: str = "default", toml_path=None,

@@ -179,3 +179,19 @@ def test_keys_lists_every_setting():
     assert keys(Run) == ["rounds", "task.name", "task.line_y_m", "task.oracle.max_force_n", "task.oracle.gains",
                          "learner.alpha", "learner.beta", "learner.n_features", "learner.learn_stiffness",
                          "learner.offsets", "second_oracle.max_force_n", "second_oracle.gains"]
+
+
+def test_a_control_rate_changed_alone_warns_that_learning_changes_rate_and_says_how_to_keep_100_hz():
+    import warnings
+
+    from pastil.run_config import LogRateWarning, RunConfig, check_log_rate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the default and a matched pair say nothing
+        assert check_log_rate(RunConfig(task=None, learner=None)) == 100.0
+        assert check_log_rate(RunConfig(task=None, learner=None, control_dt_s=0.002, log_every=5)) == 100.0
+    with pytest.warns(LogRateWarning, match=r"learning at 50 Hz \(control_dt_s 0.002 s, log_every 10\).*"
+                                            r"log_every=5 keeps 100 Hz"):
+        assert check_log_rate(RunConfig(task=None, learner=None, control_dt_s=0.002)) == 50.0
+    with pytest.warns(LogRateWarning, match=r"learning at 33.3333 Hz .*assume$"):  # no log_every keeps 100 Hz
+        check_log_rate(RunConfig(task=None, learner=None, control_dt_s=0.003))
