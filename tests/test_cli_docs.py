@@ -81,15 +81,22 @@ def test_make_installs_the_exact_versions_that_setup_cfg_allows():
     assert makefile.count("pip install -q -c constraints.txt -e") == 2  # make reproduce and make test
 
 
-def test_the_results_page_quotes_the_attribution_s_explanation_as_written():
-    # results.md pastes the table that `pastil attribution` wrote into docs/attribution/attribution.md; a rerun of
-    # the attribution that moved a verdict, without the page following, fails here
+def _table_rows(markdown: str, section: str) -> list[str]:
+    text = markdown.split(f"## {section}")[1].split("\n## ")[0]
+    return [re.sub(r" {2,}", " ", line) for line in text.splitlines() if line.startswith("| ")][2:]
+
+
+def test_the_results_page_quotes_the_attribution_s_explanation_and_final_costs_as_written():
+    # results.md pastes the tables that `pastil attribution` wrote into docs/attribution/attribution.md; a rerun of
+    # the attribution that moved a verdict or a cost, without the page following, fails here
     written = (ROOT / "docs" / "attribution" / "attribution.md").read_text()
     explained = written.split("## What explains each verdict")[1].split("\n## ")[0]
-    rows = [line for line in explained.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
     page = (ROOT / "docs" / "results.md").read_text()
-    assert len(rows) == 24 + 1  # the run claims and the rule under the header
-    assert all(re.sub(r" {2,}", " ", row) in page for row in rows if not row.startswith("| ---"))
+    rows = _table_rows(written, "What explains each verdict")
+    costs = _table_rows(written, "Final cost, mean over seeds")
+    assert len(rows) == 24 and len(costs) == 16  # the run claims; the configurations
+    missing = [row for row in rows + costs if row not in page]
+    assert not missing, f"results.md does not quote {len(missing)} rows, e.g. {missing[0]}"
     counts = re.search(r"Of the 24 run claims, (\d+) hold under both profiles, (\d+) fail under both \((\d+) of them "
                        r"unexplained\), (\d+) hold only under the thesis profile and (\d+) only under ours", explained)
     held, failed, unexplained, thesis_only, ours_only = counts.groups()
