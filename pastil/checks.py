@@ -315,7 +315,7 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
         episode; the tracked bodies' positions are finite, one per logged sample.
     """
     from pastil.run import execute_task  # the simulator, imported only when a task is checked
-    from pastil.run_config import RunConfig
+    from pastil.run_config import RunConfig, check_log_rate
     from pastil.sim import panda
 
     report = _Report(_subject("task", task))
@@ -338,8 +338,7 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
     dt = cfg.control_dt_s
     t_ctrl = np.arange(int(round(config.duration_s / dt))) * dt
     t_log = t_ctrl[:: cfg.log_every]
-    policy = Policy.from_demonstration(*tasks[0].demonstration(rate_hz=1.0 / (cfg.log_every * dt)),
-                                       config=cfg.policy)
+    policy = Policy.from_demonstration(*tasks[0].demonstration(rate_hz=check_log_rate(cfg)), config=cfg.policy)
     reference, stiffness = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
     runs = []
     for each in tasks:

@@ -81,16 +81,20 @@ def test_make_installs_the_exact_versions_that_setup_cfg_allows():
     assert makefile.count("pip install -q -c constraints.txt -e") == 2  # make reproduce and make test
 
 
-def _table_rows(markdown: str, section: str) -> list[str]:
-    text = markdown.split(f"## {section}")[1].split("\n## ")[0]
-    return [re.sub(r" {2,}", " ", line) for line in text.splitlines() if line.startswith("| ")][2:]
+def _section(markdown: str, title: str) -> str:
+    return markdown.split(f"## {title}")[1].split("\n## ")[0]
+
+
+def _table_rows(markdown: str, title: str) -> list[str]:
+    lines = _section(markdown, title).splitlines()
+    return [re.sub(r" {2,}", " ", line) for line in lines if line.startswith("| ")][2:]
 
 
 def test_the_results_page_quotes_the_attribution_s_explanation_and_final_costs_as_written():
     # results.md pastes the tables that `pastil attribution` wrote into docs/attribution/attribution.md; a rerun of
     # the attribution that moved a verdict or a cost, without the page following, fails here
     written = (ROOT / "docs" / "attribution" / "attribution.md").read_text()
-    explained = written.split("## What explains each verdict")[1].split("\n## ")[0]
+    explained = _section(written, "What explains each verdict")
     page = (ROOT / "docs" / "results.md").read_text()
     rows = _table_rows(written, "What explains each verdict")
     costs = _table_rows(written, "Final cost, mean over seeds")

@@ -65,14 +65,13 @@ def push_demonstration():
     ``(cfg, execute)``, ``execute()`` running it in a fresh world and returning its record."""
     from pastil.policy import Policy
     from pastil.run import execute_task
-    from pastil.run_config import resolve_config
+    from pastil.run_config import check_log_rate, resolve_config
     from pastil.tasks import make_task
 
     cfg = resolve_config("push", "ha-pastil")
     task = make_task("push", cfg.task)
     t = np.arange(int(round(task.config.duration_s / cfg.control_dt_s))) * cfg.control_dt_s
-    policy = Policy.from_demonstration(*task.demonstration(rate_hz=1.0 / (cfg.log_every * cfg.control_dt_s)),
-                                       config=cfg.policy)
+    policy = Policy.from_demonstration(*task.demonstration(rate_hz=check_log_rate(cfg)), config=cfg.policy)
     reference, stiffness = policy.rollout(t), policy.stiffness(t)
     return cfg, lambda: execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
 
