@@ -82,20 +82,36 @@ def _our_rates(*names: str) -> dict[str, dict[str, float]]:
     return {n: {k: getattr(learner_config(n), k) for k in keys[n]} for n in names}
 
 
-#: The learners' rates tuned under the thesis profile (`pastil tune --profile thesis`, docs/tuning/thesis/best.csv:
-#: PASTIL and HA-PASTIL share theirs). They belong to pydmps's raw increments, so they travel with the forcing.
-THESIS_RATES: dict[str, dict[str, float]] = {
+#: A raw increment sums over its samples: the 520 learning times (100 Hz over the tasks' 5.2 s) of the
+#: pydmps-hybrid formulation the thesis profile's rates were tuned with, against the int(1 / 0.01) = 100 of
+#: pydmps 0.2's grid at its default dt. Rates of raw increments (α, β) are mapped by this ratio, so that a mapped
+#: rate gives the increment the tuned one gave, to the quadrature error of the coarser grid.
+RAW_SAMPLES_RATIO = 520 / 100
+
+
+def mapped_rates(rates: Mapping[str, Mapping[str, float]], ratio: float) -> dict[str, dict[str, float]]:
+    """``rates`` with every α and β (the rates of raw increments) multiplied by ``ratio``; other settings kept."""
+    return {n: {k: v * ratio if k in ("alpha_n_per_m2", "beta") else v for k, v in r.items()}
+            for n, r in rates.items()}
+
+
+#: The learners' rates tuned under the thesis profile with the pydmps-hybrid formulation (`pastil tune --profile
+#: thesis`, docs/tuning/thesis/best.csv: PASTIL and HA-PASTIL share theirs), mapped to pydmps 0.2's grid
+#: (:data:`RAW_SAMPLES_RATIO`; not yet tuned again). They belong to pydmps's raw increments, so they travel with the
+#: forcing.
+THESIS_RATES: dict[str, dict[str, float]] = mapped_rates({
     "pastil": {"alpha_n_per_m2": 25.0, "beta": 225.0},
     "ha-pastil": {"alpha_n_per_m2": 25.0, "beta": 225.0},
     "position-only": {"beta": 100.0},
     "mean-var": {"stiffness_variance_n_m": 0.3},
-}
+}, RAW_SAMPLES_RATIO)
 
 #: Each rule learner's separately tuned best where it differs from the shared one, per profile (``best.csv``,
 #: ``selection = separate``; docs/tuning/default and docs/tuning/thesis).
 SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
     "default": {"pastil": {"alpha_n_per_m2": 500.0, "beta": 2.0}, "ha-pastil": {"alpha_n_per_m2": 2000.0, "beta": 2.0}},
-    "thesis": {"pastil": {"alpha_n_per_m2": 25.0, "beta": 75.0}, "ha-pastil": {"alpha_n_per_m2": 200.0, "beta": 225.0}},
+    "thesis": mapped_rates({"pastil": {"alpha_n_per_m2": 25.0, "beta": 75.0},
+                            "ha-pastil": {"alpha_n_per_m2": 200.0, "beta": 225.0}}, RAW_SAMPLES_RATIO),
 }
 
 #: Every factor, in the order of the issue that asked for them. The thesis's values are read from its text: eq. 2.2
@@ -107,8 +123,8 @@ FACTORS: dict[str, Factor] = {f.name: f for f in (
            thesis={"controller.inertia": "unit"}, ours={"controller.inertia": "robot"}),
     Factor("spring-cap", "spring force capped at 100 N | no cap",
            thesis={"controller.max_spring_force_n": None}, ours={"controller.max_spring_force_n": 100.0}),
-    Factor("forcing", "DMP forcing and the rates tuned for it: attractor shift, averaged increments | pydmps, raw "
-           "increments", thesis={"policy.forcing": "pydmps"}, ours={"policy.forcing": "shift"},
+    Factor("forcing", "DMP forcing and the rates tuned for it: attractor shift, averaged increments | pydmps 0.2, "
+           "raw increments", thesis={"policy.forcing": "pydmps-0.2"}, ours={"policy.forcing": "shift"},
            learners=THESIS_RATES, learners_ours=_our_rates("pastil", "ha-pastil", "position-only", "mean-var")),
     Factor("robot-model", "robot dynamics: the bundled URDF | identified (Gaz et al. 2019), joint damping, friction",
            thesis={"robot_model": "identified-damped"}, ours={"robot_model": "bundled"}),

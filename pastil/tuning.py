@@ -84,12 +84,20 @@ PYDMPS_CANDIDATES = _grids((25.0, 50.0, 100.0, 200.0, 400.0), (25.0, 75.0, 225.0
 
 
 def candidates(profile: str = "default") -> dict[str, list[dict[str, float]]]:
-    """The candidate grids for the DMP forcing of ``profile`` (:data:`CANDIDATES` or :data:`PYDMPS_CANDIDATES`)."""
+    """The candidate grids for the DMP forcing of ``profile``: :data:`CANDIDATES` for averaged increments,
+    :data:`PYDMPS_CANDIDATES` for the hybrid's raw ones, and those mapped to pydmps 0.2's grid
+    (:data:`pastil.profiles.RAW_SAMPLES_RATIO`) for the releases."""
     from pastil.policy import PolicyConfig
-    from pastil.profiles import profile_overrides
+    from pastil.policy.formulations import FORMULATIONS, canonical_name
+    from pastil.profiles import RAW_SAMPLES_RATIO, mapped_rates, profile_overrides
 
-    forcing = profile_overrides(profile, "push", "pastil").get("policy.forcing", PolicyConfig.forcing)
-    return PYDMPS_CANDIDATES if forcing == "pydmps" else CANDIDATES
+    forcing = canonical_name(profile_overrides(profile, "push", "pastil").get("policy.forcing", PolicyConfig.forcing))
+    if not FORMULATIONS[forcing].raw_increments:
+        return CANDIDATES
+    if forcing == "pydmps-hybrid":
+        return PYDMPS_CANDIDATES
+    return {n: list(mapped_rates(dict(enumerate(grid)), RAW_SAMPLES_RATIO).values())
+            for n, grid in PYDMPS_CANDIDATES.items()}
 
 #: Reported experiments use seeds from 0; tuning seeds are at least this, so the two never meet.
 MIN_TUNING_SEED = 1000

@@ -8,7 +8,7 @@ import pytest
 from scipy.linalg import expm
 
 from pastil.policy import Policy, PolicyConfig, circle_arc
-from pastil.policy.dmp import fit_weights, forcing_scale, phase_gate
+from pastil.policy.dmp import fit_weights, phase_gate
 
 
 def _policy(t, xi, **kw):
@@ -88,7 +88,7 @@ def test_rollout_at_1_khz_and_500_hz_agree_within_1_um():
     assert np.max(np.abs(fast[::10] - p.rollout(t))) < 1e-5
 
 
-@pytest.mark.parametrize("forcing", ["shift", "pydmps"])
+@pytest.mark.parametrize("forcing", ["shift", "pydmps-hybrid", "pydmps-0.2", "pydmps-master"])
 def test_without_learn_rotations_only_translations_learn_positions(forcing):
     t, xi = circle_arc(start_angle_rad=0.0)
     p = _policy(t, xi, forcing=forcing, learn_rotations=False)
@@ -116,7 +116,7 @@ def test_fit_is_least_squares_of_the_attractor_shift():
     p = _policy(t, xi, ridge=0.0)
     w = fit_weights(
         t, p.rollout(t), p.features(t), phase_gate(t, p.duration_s, 1.0, 0.4), p.goal,
-        forcing_scale(p.y0, p.goal, "shift", 25.0), p.duration_s, 25.0, 0.0,
+        np.ones(6), p.duration_s, 25.0, 0.0,
     )
     # finite differences of a smooth rollout: weights agree to the derivative error
     assert np.max(np.abs(w - p.w_p)) < 1e-3

@@ -21,7 +21,7 @@ def test_the_thesis_profile_takes_the_thesis_side_of_every_departure_and_default
             ours.task.demo_z_rise_m, ours.profile) == ("robot", 100.0, "shift", "bundled", 0.0, "default")
     assert (thesis.controller.inertia, thesis.controller.max_spring_force_n, thesis.policy.forcing,
             thesis.robot_model, thesis.task.demo_z_rise_m, thesis.profile) == (
-        "unit", None, "pydmps", "identified-damped", 0.005, "thesis")
+        "unit", None, "pydmps-0.2", "identified-damped", 0.005, "thesis")
     # the Lift-only departure stays out of the other tasks, and the thesis learned all six DOFs (chapter 3)
     assert "task.demo_z_rise_m" not in profile_overrides("thesis", "push", "pastil")
     assert thesis.policy.learn_rotations is True

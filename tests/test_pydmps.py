@@ -24,7 +24,7 @@ def fresh_warnings(monkeypatch):
 def _pydmps_policy(t, xi, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dmp.GoalOffsetWarning)
-        return Policy.from_demonstration(t, xi, config=PolicyConfig(forcing="pydmps", **kw))
+        return Policy.from_demonstration(t, xi, config=PolicyConfig(forcing="pydmps-hybrid", **kw))
 
 
 def _basis(n):
@@ -188,7 +188,7 @@ def test_goal_offset_warns_once_per_process_in_one_line_naming_the_dofs():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         for _ in range(3):
-            Policy.from_demonstration(t, xi, config=PolicyConfig(forcing="pydmps"))
+            Policy.from_demonstration(t, xi, config=PolicyConfig(forcing="pydmps-hybrid"))
         Policy.from_demonstration(t, xi, config=PolicyConfig())  # shift mode never offsets
     offsets = [w for w in caught if issubclass(w.category, dmp.GoalOffsetWarning)]
     assert len(offsets) == 1 and len(caught) == 1
@@ -198,7 +198,7 @@ def test_goal_offset_warns_once_per_process_in_one_line_naming_the_dofs():
     t2, xi2 = _demo(521, [0.2, 0.0, 0.0, 0.0, 0.0, 0.0])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        Policy.from_demonstration(t2, xi2, config=PolicyConfig(forcing="pydmps"))
+        Policy.from_demonstration(t2, xi2, config=PolicyConfig(forcing="pydmps-hybrid"))
     assert [str(w.message).split(";")[0] for w in caught] == ["pydmps goal offset: |g - y0| < 0.0001 on y"]
 
 
@@ -207,7 +207,7 @@ def test_pydmps_mode_refuses_non_uniform_grids_and_zero_phase_decay():
     with pytest.raises(ValueError, match="uniformly"):
         _pydmps_policy(t**1.1, xi)
     with pytest.raises(ValueError, match="phase_decay > 0"):
-        PolicyConfig(forcing="pydmps", phase_decay=0.0)
+        PolicyConfig(forcing="pydmps-hybrid", phase_decay=0.0)
     p = _pydmps_policy(t, xi)
     with pytest.raises(ValueError, match="starting at 0"):
         p.rollout(t + 0.01)

@@ -145,7 +145,7 @@ def test_the_thesis_profile_is_reproduced_beside_ours_with_its_own_tables_and_cl
         with h5py.File(path, "r") as f:
             config = json.loads(f.attrs["config"])
             assert config["profile"] == "thesis" and config["controller"]["inertia"] == "unit"
-            assert config["policy"]["forcing"] == "pydmps" and config["robot_model"] == "identified-damped"
+            assert config["policy"]["forcing"] == "pydmps-0.2" and config["robot_model"] == "identified-damped"
     assert {p.name for p in (thesis / "tables").glob("table_*.md")} == {f"table_5_{i}.md" for i in range(1, 5)}
     assert printed.count("the scorecard: the thesis's qualitative claims") == 2
     assert (thesis / "tables" / "scorecard.md").is_file()

@@ -229,8 +229,19 @@ def test_the_sensitivity_figure_skips_a_table_without_rule_learners(tmp_path, ca
 def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments():
     from pastil.tuning import PYDMPS_CANDIDATES, candidates
 
-    assert candidates("default") is CANDIDATES and candidates("thesis") is PYDMPS_CANDIDATES
+    from pastil.profiles import THESIS_RATES
+
+    assert candidates("default") is CANDIDATES
     grid = PYDMPS_CANDIDATES
+    # pydmps 0.2 sums a raw increment over its 100 grid samples, not the hybrid's 520 learning times: every α and β
+    # of the hybrid's grid is 5.2 times larger there, and the thesis profile's rates are the mapped tuned ones
+    mapped = candidates("thesis")
+    assert [c["alpha_n_per_m2"] for c in mapped["pastil"]] == pytest.approx(
+        [5.2 * c["alpha_n_per_m2"] for c in grid["pastil"]], rel=1e-12)
+    assert [c["beta"] for c in mapped["position-only"]] == pytest.approx(
+        [5.2 * c["beta"] for c in grid["position-only"]], rel=1e-12)
+    assert mapped["mean-var"] == grid["mean-var"]
+    assert THESIS_RATES["pastil"] == pytest.approx({"alpha_n_per_m2": 130.0, "beta": 1170.0}, rel=1e-12)
     assert grid["pastil"] == grid["ha-pastil"] and len(grid["pastil"]) == 15
     assert len(grid["position-only"]) == 6 and grid["mean-var"] == CANDIDATES["mean-var"]
     # stiffness rates a tenth of ours (raw increments sum ~10 samples per feature), position rates ~70 times

@@ -12,7 +12,7 @@ which is eq. 2.4 with the forcing term written as a shift of the attractor, :mat
   increment :math:`\Delta w` moves the attractor of every DOF by the same :math:`\tilde x(t)\phi(t)^\top\Delta w`,
   which the trajectory follows with the critically damped lag of the spring-damper. A DOF whose start equals its
   goal is represented like any other.
-- ``forcing="pydmps"``: what the thesis ran (pydmps, Appendix F.1.1), re-implemented from pydmps's equations with
+- ``forcing="pydmps-hybrid"`` (older pastil's ``"pydmps"``): pydmps's equations with
   the phase floor of section 3.1: :math:`f = x\,(g - y_0)\,\psi^\top w/\sum\psi` in pydmps's Euler-integrated
   phase, the semi-implicit Euler step, ``check_offset`` and ``gen_weights`` (:func:`pydmps_goal`,
   :func:`pydmps_weights`, :func:`pydmps_rollout`; the time mapping is in :class:`pastil.policy.Policy`). An
@@ -33,9 +33,6 @@ from scipy import signal
 
 from pastil.policy.features import check_time_grid
 
-#: Forcing-term formulations accepted by :func:`forcing_scale`.
-FORCING_MODES = ("shift", "pydmps")
-
 
 def check_trajectory(name: str, xi: np.ndarray, n_steps: int | None = None, n_dofs: int = 6) -> np.ndarray:
     """Validate a trajectory of shape (T, n_dofs), finite, with ``n_steps`` rows if given; return it as floats."""
@@ -53,18 +50,6 @@ def phase_gate(t_s: np.ndarray, duration_s: float, phase_decay: float, phase_flo
     return np.maximum(np.exp(-phase_decay * np.asarray(t_s, dtype=float) / duration_s), phase_floor)
 
 
-def forcing_scale(y0: np.ndarray, goal: np.ndarray, forcing: str, alpha_z: float) -> np.ndarray:
-    """Per-DOF factor ``c`` between :math:`\\tilde x\\phi^\\top w` and the attractor shift, shape (D,).
-
-    In pydmps mode ``goal`` is the offset goal (:func:`pydmps_goal`), so ``c`` is never 0 there.
-    """
-    if forcing == "shift":
-        return np.ones_like(np.asarray(y0, dtype=float))
-    if forcing == "pydmps":
-        return (np.asarray(goal, dtype=float) - y0) / (alpha_z * alpha_z / 4.0)
-    raise ValueError(f"unknown forcing mode {forcing!r}; expected one of: {', '.join(FORCING_MODES)}")
-
-
 def fit_weights(
     t_s: np.ndarray,
     xi: np.ndarray,
@@ -80,7 +65,7 @@ def fit_weights(
 
     From the dynamics, :math:`u = y + \tau\dot y/\beta_z + \tau^2\ddot y/(\alpha_z\beta_z)`; the weights solve
     :math:`\min_w \|\tilde x\,\Phi w - (u - g)/c\|^2 + \rho\,\mathrm{tr}(\Phi^\top\Phi)/n\,\|w\|^2` per DOF.
-    Used in shift mode (``c = 1``); pydmps mode fits by :func:`pydmps_weights`.
+    Used by the shift formulation (``c = 1``); the pydmps ones fit by pydmps's ``gen_weights``.
 
     Parameters
     ----------
@@ -147,7 +132,9 @@ def rollout(
     return u0 + free + forced
 
 
-# pydmps mode: studywolf/pydmps ``DMPs_discrete`` (pydmps/dmp.py, dmp_discrete.py, cs.py) with the phase floor.
+# The pydmps-hybrid formulation: studywolf/pydmps ``DMPs_discrete`` with master's derivatives and guard, an offset
+# within 1e-4, on the demonstration's own grid (pastil.policy.formulations.PydmpsHybrid); the releases themselves
+# are pastil.policy.pydmps_release.
 
 #: pydmps's ``check_offset``: where :math:`|y_0 - g|` is below this, the goal is moved up by it.
 PYDMPS_GOAL_OFFSET = 1e-4
@@ -180,7 +167,7 @@ def pydmps_goal(y0: np.ndarray, goal: np.ndarray) -> np.ndarray:
             f"pydmps goal offset: |g - y0| < {PYDMPS_GOAL_OFFSET:g} on {', '.join(new)}; goal moved by "
             f"+{PYDMPS_GOAL_OFFSET:g} (check_offset), so a weight increment moves these DOFs ~1e-4 as much",
             GoalOffsetWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
     return goal
 

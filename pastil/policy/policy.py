@@ -10,7 +10,8 @@ from typing import Protocol
 import numpy as np
 
 from pastil.policy import dmp, stiffness
-from pastil.policy.features import check_time_grid, features_at, pydmps_phase_and_features, pydmps_psi
+from pastil.policy.features import check_time_grid
+from pastil.policy.formulations import FORMULATIONS, Formulation, canonical_name
 
 
 @dataclass(frozen=True)
@@ -29,8 +30,12 @@ class PolicyConfig:
     alpha_z : float
         Spring-damper gain; :math:`\\beta_z = \\alpha_z/4` (critical damping, section 2.2.2); pydmps's ``ay``.
     forcing : str
-        ``"shift"`` (weights in metres, no (g - y0) factor) or ``"pydmps"`` (see :mod:`pastil.policy.dmp` and
-        :class:`Policy`).
+        The DMP formulation (:data:`pastil.policy.formulations.FORMULATIONS`): ``"shift"`` (ours: weights in metres,
+        no (g - y0) factor), ``"pydmps-0.2"`` (the release the thesis used), ``"pydmps-master"`` or
+        ``"pydmps-hybrid"`` (older pastil's ``"pydmps"``, which old files carry and which reads as it).
+    pydmps_dt : float or None
+        pydmps's ``dt`` (its grid has ``int(1 / dt)`` samples over the demonstration; 0.01 is pydmps's default, the
+        thesis names none); None: the demonstration's own spacing, 1 / (T - 1). The pydmps releases only.
     feature_width, ridge : float
         Gaussian width in centre spacings and ridge regularisation relative to the mean Gram diagonal; shift mode
         only (pydmps fixes its widths and its regression has no ridge).
@@ -51,6 +56,7 @@ class PolicyConfig:
     phase_decay: float = 1.0
     alpha_z: float = 25.0
     forcing: str = "shift"
+    pydmps_dt: float | None = 0.01
     ridge: float = 1e-8
     initial_stiffness_n_per_m: float = 50.0
     stiffness_min_n_per_m: float = 10.0
@@ -68,10 +74,11 @@ class PolicyConfig:
                 "expected alpha_z > 0, phase_decay >= 0, feature_width > 0, ridge >= 0, got "
                 f"{self.alpha_z!r}, {self.phase_decay!r}, {self.feature_width!r}, {self.ridge!r}"
             )
-        if self.forcing not in dmp.FORCING_MODES:
-            raise ValueError(f"unknown forcing mode {self.forcing!r}; expected one of: {', '.join(dmp.FORCING_MODES)}")
-        if self.forcing == "pydmps" and not self.phase_decay > 0.0:
-            raise ValueError(f"expected phase_decay > 0 with forcing='pydmps', got {self.phase_decay!r}")
+        object.__setattr__(self, "forcing", canonical_name(self.forcing))
+        if FORMULATIONS[self.forcing].widths_divide_by_phase_decay and not self.phase_decay > 0.0:
+            raise ValueError(f"expected phase_decay > 0 with forcing={self.forcing!r}, got {self.phase_decay!r}")
+        if self.pydmps_dt is not None and not 0.0 < self.pydmps_dt <= 0.5:
+            raise ValueError(f"expected 0 < pydmps_dt <= 0.5 or None, got {self.pydmps_dt!r}")
         stiffness.check_bounds(self.stiffness_min_n_per_m, self.stiffness_max_n_per_m)
         if not self.stiffness_min_n_per_m <= self.initial_stiffness_n_per_m <= self.stiffness_max_n_per_m:
             raise ValueError(
@@ -91,10 +98,9 @@ class WeightIncrements(Protocol):
 class Policy:
     r"""Positions and stiffnesses as functions of time; immutable (updates return a new policy).
 
-    In pydmps mode (``PolicyConfig(forcing="pydmps")``) a policy of duration :math:`\tau_s` is pydmps's
-    ``DMPs_discrete`` with run_time 1 and ``tau * dt`` = :math:`h = \Delta t/\tau_s` per sample of whatever
-    uniform grid it is asked for (1 kHz for control, 100 Hz for the log), with these choices where pydmps and the
-    thesis are silent:
+    Everything that depends on the DMP code is the formulation's (``config.forcing``,
+    :mod:`pastil.policy.formulations`): the fit, the features and phase, the rollout and the increments. The
+    choices of the ``pydmps-hybrid`` formulation, where pydmps and the thesis are silent:
 
     - phase: pydmps's Euler phase with the thesis's floor applied after every canonical step,
       :math:`x \leftarrow \max(x - a_x x h,\ 0.4)`; the same floored phase in the fit, the rollout, the features
@@ -103,14 +109,13 @@ class Policy:
     - sample ``k`` of a grid is pydmps's state after ``k`` steps; sample 0 is the initial state (pydmps's ``rollout``
       records only after stepping, which would start the reference one step late), and the step producing sample
       ``k`` uses the phase after ``k`` canonical steps, as pydmps's ``step`` advances the phase first;
-    - y0 = the first demonstration sample, goal = the last (``gen_goal``) after ``check_offset`` (warned, once per
-      process per DOF), dy0 = 0 (pydmps's ``reset_state``); a dy0 set by hand is in m/s and enters as
-      :math:`\tau_s \dot y_0`;
-    - fit: the demonstration on its own uniform grid is pydmps's path (its ``interp1d`` onto
-      ``t * dt`` is then the identity), all ``T`` samples including the goal sample (pydmps's ``int(run_time/dt)``
-      grid would drop it), central differences divided by :math:`h`, ``gen_weights`` with the floored phase; no ridge;
-    - increments: raw :math:`\Delta w = \sum_t\phi(t)\Delta X_t` (Algorithm 1), so their size grows with the log
-      rate, as the thesis's did.
+    - y0 = the first demonstration sample, goal = the last (``gen_goal``) after an offset of 1e-4 where they are
+      within 1e-4 (warned, once per process per DOF), dy0 = 0 (pydmps's ``reset_state``); a dy0 set by hand is in
+      m/s and enters as :math:`\tau_s \dot y_0`;
+    - fit: the demonstration on its own uniform grid, all ``T`` samples including the goal sample, central
+      differences divided by :math:`h`, ``gen_weights`` with the floored phase and master's 1e-5 guard; no ridge;
+    - increments: raw :math:`\Delta w = \sum_t\phi(t)\Delta X_t` (Algorithm 1) over the learning times, so their
+      size grows with the log rate.
 
     Attributes
     ----------
@@ -118,12 +123,14 @@ class Policy:
     duration_s : float
         :math:`\tau`, the demonstration's duration (last sample time).
     y0, dy0, goal : array, shape (6,)
-        Start, start velocity and goal of the demonstration (pydmps mode: offset goal, dy0 = 0).
+        Start, start velocity and goal of the demonstration (pydmps formulations: their goal, dy0 = 0).
     w_p : array, shape (n_features, 6)
-        DMP weights; in ``"shift"`` mode metres (radians for rotations) of attractor shift, in ``"pydmps"`` mode
-        pydmps's (multiplied by :math:`x (g - y_0)` in the forcing term).
+        DMP weights; in ``"shift"`` mode metres (radians for rotations) of attractor shift, in the pydmps
+        formulations pydmps's (multiplied by :math:`x (g - y_0)` in the forcing term).
     w_k : array, shape (n_features, 3)
         Stiffness weights in N/m for x, y, z.
+    grid_dt : float
+        The pydmps releases' ``dt`` (their grid's step in normalised time); 0 for the other formulations.
     """
 
     config: PolicyConfig
@@ -133,6 +140,12 @@ class Policy:
     goal: np.ndarray
     w_p: np.ndarray
     w_k: np.ndarray
+    grid_dt: float = 0.0
+
+    @property
+    def formulation(self) -> Formulation:
+        """The DMP formulation of ``config.forcing``."""
+        return FORMULATIONS[self.config.forcing]
 
     @classmethod
     def from_demonstration(cls, t_s: np.ndarray, demo: np.ndarray, *, config: PolicyConfig) -> "Policy":
@@ -150,55 +163,25 @@ class Policy:
         if t.size < config.n_features:
             raise ValueError(f"expected at least n_features = {config.n_features} samples, got {t.size}")
         t = t - t[0]
-        duration = float(t[-1])
-        y0, goal = xi[0].copy(), xi[-1].copy()
+        fit = FORMULATIONS[config.forcing].fit(t, xi, config)
         w_k = stiffness.uniform_weights(config.n_features, config.initial_stiffness_n_per_m)
-        if config.forcing == "pydmps":
-            goal = dmp.pydmps_goal(y0, goal)
-            w_p = _pydmps_fit(t, xi, y0, goal, duration, config)
-            return cls(config, duration, y0, np.zeros_like(y0), goal, w_p, w_k)
-        dy0 = np.gradient(xi, t, axis=0)[0]
-        phi = features_at(t, duration, config.n_features, config.feature_width)
-        gate = dmp.phase_gate(t, duration, config.phase_decay, config.phase_floor)
-        scale = dmp.forcing_scale(y0, goal, config.forcing, config.alpha_z)
-        w_p = dmp.fit_weights(t, xi, phi, gate, goal, scale, duration, config.alpha_z, config.ridge)
-        return cls(config, duration, y0, dy0, goal, w_p, w_k)
-
-    def _pydmps_grid(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        c = self.config
-        return pydmps_phase_and_features(t_s, self.duration_s, c.n_features, c.phase_decay, c.phase_floor)
+        return cls(config, float(t[-1]), fit["y0"], fit["dy0"], fit["goal"], fit["w_p"], w_k, fit["grid_dt"])
 
     def features(self, t_s: np.ndarray) -> np.ndarray:
-        """Features :math:`\\phi(t)`, shape (T, n_features); rows sum to one (pydmps mode: uniform grid from 0 s)."""
-        if self.config.forcing == "pydmps":
-            return self._pydmps_grid(t_s)[1]
-        return features_at(t_s, self.duration_s, self.config.n_features, self.config.feature_width)
+        """Features :math:`\\phi(t)`, shape (T, n_features); rows sum to one (pydmps: uniform grid from 0 s)."""
+        return self.formulation.features(self, t_s)
 
     def gate(self, t_s: np.ndarray) -> np.ndarray:
-        """Canonical phase held above the floor, shape (T,) (pydmps mode: its Euler phase on a uniform grid)."""
-        c = self.config
-        if c.forcing == "pydmps":
-            return self._pydmps_grid(t_s)[0]
-        return dmp.phase_gate(check_time_grid(t_s), self.duration_s, c.phase_decay, c.phase_floor)
+        """Canonical phase held above the floor, shape (T,) (pydmps: its Euler phase on a uniform grid)."""
+        return self.formulation.gate(self, t_s)
 
     def attractor(self, t_s: np.ndarray) -> np.ndarray:
         """Moving attractor :math:`u(t) = g + c\\,\\tilde x\\,\\phi^\\top w_p`, shape (T, 6)."""
-        scale = dmp.forcing_scale(self.y0, self.goal, self.config.forcing, self.config.alpha_z)
-        return self.goal + (self.gate(t_s)[:, None] * (self.features(t_s) @ self.w_p)) * scale
+        return self.goal + (self.gate(t_s)[:, None] * (self.features(t_s) @ self.w_p)) * self.formulation.scale(self)
 
     def rollout(self, t_s: np.ndarray) -> np.ndarray:
-        """Reference trajectory :math:`\\xi_{ref}` at a uniform grid from 0 s, shape (T, 6), at any rate.
-
-        pydmps mode: pydmps's Euler integration at this grid's step (so rates differ by its discretisation error).
-        """
-        c = self.config
-        if c.forcing == "pydmps":
-            x, phi = self._pydmps_grid(t_s)
-            t = check_time_grid(t_s)
-            forcing = x[:, None] * (phi @ self.w_p) * (self.goal - self.y0)
-            step = float(t[1] - t[0]) / self.duration_s
-            return dmp.pydmps_rollout(forcing, self.y0, self.duration_s * self.dy0, self.goal, step, c.alpha_z)
-        return dmp.rollout(t_s, self.attractor(t_s), self.y0, self.dy0, self.duration_s, c.alpha_z)
+        """Reference trajectory :math:`\\xi_{ref}` at a uniform grid from 0 s, shape (T, 6), at any rate."""
+        return self.formulation.rollout(self, t_s)
 
     def stiffness(self, t_s: np.ndarray) -> np.ndarray:
         """Translational stiffness in N/m, shape (T, 3), clamped to the configured bounds."""
@@ -209,7 +192,7 @@ class Policy:
     def increments(self, t_s: np.ndarray, dK: np.ndarray, dP: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r"""Weight increments of Algorithm 1 from intended updates.
 
-        Shift mode, normalised per feature:
+        Shift, normalised per feature:
 
         .. math:: \Delta w_i = \frac{\sum_t \phi_i(t)\,\Delta X_t}{\sum_t \phi_i(t)}
 
@@ -217,10 +200,11 @@ class Policy:
         locally weighted average of the intended update, so a constant :math:`\Delta K = c` raises the whole profile
         by exactly ``c`` and the learning rates do not depend on the sampling rate.
 
-        pydmps mode, raw as in Algorithm 1: :math:`\Delta w = \sum_t \phi(t)\,\Delta X_t` for stiffness and
+        pydmps formulations, raw as in Algorithm 1: :math:`\Delta w = \sum_t \phi(t)\,\Delta X_t` for stiffness and
         positions, with no division: the front term :math:`x (g - y_0)` of the forcing does the scaling, so a DOF
         moves in proportion to its :math:`g - y_0`. A constant :math:`\Delta K = c` raises the profile at
-        :math:`s` by :math:`c\,\phi(s)^\top\sum_t\phi(t)` (about ``c * T / n`` mid-motion, before clamping).
+        :math:`s` by :math:`c\,\phi(s)^\top\sum_t\phi(t)` (about ``c * T / n`` mid-motion, before clamping), the sum
+        over the learning times (hybrid) or over pydmps's grid (the releases).
 
         Parameters
         ----------
@@ -235,25 +219,15 @@ class Policy:
         dw_k : array, shape (n_features, 3)
         dw_p : array, shape (n_features, 6)
         """
-        phi = self.features(t_s)
         n_k = stiffness.N_TRANSLATIONAL
         # One product for both (each BLAS call on a busy machine costs thread wake-ups).
-        both = phi.T @ np.concatenate([dK[:, :n_k], dP], axis=1)
-        if self.config.forcing == "shift":
-            both /= phi.sum(axis=0)[:, None]
+        both = self.formulation.increments(self, t_s, np.concatenate([dK[:, :n_k], dP], axis=1))
         return both[:, :n_k], both[:, n_k:]
 
     def position_weights_for(self, t_s: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """DMP weights (n_features, 6) that make this policy's DMPs (same start and goal) reproduce ``xi`` (T, 6)."""
         t = check_time_grid(t_s)
-        xi = dmp.check_trajectory("xi", xi, t.size)
-        c = self.config
-        if c.forcing == "pydmps":
-            return _pydmps_fit(t, xi, self.y0, self.goal, self.duration_s, c)
-        scale = dmp.forcing_scale(self.y0, self.goal, c.forcing, c.alpha_z)
-        return dmp.fit_weights(
-            t, xi, self.features(t), self.gate(t), self.goal, scale, self.duration_s, c.alpha_z, c.ridge
-        )
+        return self.formulation.weights_for(self, t, dmp.check_trajectory("xi", xi, t.size))
 
     def updated(self, update: WeightIncrements) -> "Policy":
         """A new policy with ``w_p + dw_p`` (rotations' columns kept unless ``learn_rotations``) and, if stiffness is
@@ -277,13 +251,3 @@ class Policy:
             w_p[:, stiffness.N_TRANSLATIONAL :] = self.w_p[:, stiffness.N_TRANSLATIONAL :]
         return dataclasses.replace(self, w_p=w_p, w_k=w_k)
 
-
-def _pydmps_fit(
-    t_s: np.ndarray, xi: np.ndarray, y0: np.ndarray, goal: np.ndarray, duration_s: float, config: PolicyConfig
-) -> np.ndarray:
-    """pydmps's ``imitate_path`` weights for ``xi`` on its uniform grid from 0 s (choices in :class:`Policy`)."""
-    t = check_time_grid(t_s, uniform=True)
-    x, _ = pydmps_phase_and_features(t, duration_s, config.n_features, config.phase_decay, config.phase_floor)
-    step = float(t[1] - t[0]) / duration_s
-    f_target = dmp.pydmps_forcing_target(xi, step, goal, config.alpha_z)
-    return dmp.pydmps_weights(x, pydmps_psi(x, config.n_features, config.phase_decay), f_target, y0, goal)

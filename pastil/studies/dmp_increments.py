@@ -51,7 +51,7 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
     return {
         "simple": increment_case(*_simple_demo(), config),
         "realistic": increment_case(t, arc, config),
-        "realistic_pydmps": increment_case(t, arc, PolicyConfig(forcing="pydmps")),
+        "realistic_pydmps": increment_case(t, arc, PolicyConfig(forcing="pydmps-0.2")),
     }
 
 
