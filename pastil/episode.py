@@ -22,6 +22,7 @@ from pastil.errors import UnstableSimulationError
 from pastil.policy import PolicyConfig
 from pastil.run_config import ControllerConfig
 from pastil.sim import panda
+from pastil.sim.command_link import CommandLink
 from pastil.sim.impedance import clamp_torque, impedance_torque, task_model
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
 from pastil.sim.world import RobotState, World
@@ -208,6 +209,7 @@ def execute(
     log_every: int = 10,
     posture_q7=None,
     stiffness_range_n_per_m: tuple[float, float] = STIFFNESS_BOUNDS_N_PER_M,
+    command_rng: np.random.Generator | None = None,
 ) -> EpisodeRecord:
     """Run ``reference_pose`` with ``stiffness_n_per_m`` from the world's current state; return the record.
 
@@ -236,6 +238,9 @@ def execute(
         Nullspace posture; the arm's configuration at the start by default.
     stiffness_range_n_per_m : (float, float)
         Allowed stiffness; the run's policy bounds, [10, 1500] N/m by default.
+    command_rng : numpy.random.Generator, optional
+        Draws the command delays when ``controller`` models a periodic, delayed command link
+        (:class:`pastil.sim.command_link.CommandLink`); required then, unused by the ideal loop.
     """
     ref, k_trans = _check_inputs(reference_pose, stiffness_n_per_m, stiffness_range_n_per_m)
     q_nominal = check_quaternion(q_nominal)
@@ -249,6 +254,11 @@ def execute(
     # the pose error is built from Python floats (see rotations.orientation_error_one)
     position_d, quat_d = ref[:, :3].tolist(), quat_from_pose(ref, q_nominal).tolist()
     monitor, log = SafetyMonitor(controller, dt), EpisodeLog(ref.shape[0], log_every, tracked_bodies or {})
+    link = None
+    if controller.command_period_steps != 1 or controller.max_command_delay_s > 0.0:
+        if command_rng is None:
+            raise ValueError("a periodic or delayed command link draws its delays: pass command_rng")
+        link = CommandLink(controller.command_period_steps, controller.max_command_delay_s, dt, command_rng)
 
     state = world.state()
     posture = state.q.copy() if posture_q7 is None else np.asarray(posture_q7, dtype=float)
@@ -263,13 +273,18 @@ def execute(
         if state.mass_matrix is not None:
             model = task_model(state.jacobian, state.mass_matrix)
         check_speed(state.dq, t_s)
-        x, y, z = state.ee_pos.tolist()
-        xd, yd, zd = position_d[k]
-        pose_error = np.array((xd - x, yd - y, zd - z, *orientation_error_one(quat_d[k], state.ee_quat.tolist())))
-        tau = limit_torque(impedance_torque(
-            state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
-            posture - state.q, state.dq, controller,
-        ), t_s)
+        if link is None or link.computes_at(k):
+            x, y, z = state.ee_pos.tolist()
+            xd, yd, zd = position_d[k]
+            pose_error = np.array((xd - x, yd - y, zd - z, *orientation_error_one(quat_d[k], state.ee_quat.tolist())))
+            tau = limit_torque(impedance_torque(
+                state.jacobian, model, state.bias, pose_error, vel_d[k] - state.ee_twist, acc_d[k], stiffness6[k],
+                posture - state.q, state.dq, controller,
+            ), t_s)
+            if link is not None:
+                link.send(k, tau)
+        if link is not None:
+            tau = link.applied(k)
         if force_fn is not None:
             force = _teacher_force(force_fn, t_s, state)
             world.apply_end_effector_force(force.tolist())

@@ -37,15 +37,18 @@ from pastil.viewer import Viewer, check_speed
 
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
-                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "") -> EpisodeRecord:
+                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "",
+                 command_seed: tuple[int, ...] = (0,)) -> EpisodeRecord:
     """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
     under ``cfg``'s controller; with a ``viewer``, in its window, which shows it labelled ``label``. The record
-    holds the scene's events.
+    holds the scene's events. ``command_seed`` seeds the command delays of a delayed command link (the run's seed,
+    round and execution, so that each execution draws its own and a run is bit-identical given its seed).
 
     An unstable simulation is re-raised with ``label`` (which round, which execution) in its reason.
     """
     window = None if viewer is None else viewer.window
-    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=window) as world:
+    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=window,
+               box_friction=cfg.contact_friction) as world:
         scene = task.build(world, draws)
         if viewer is not None:
             scene.watchers.append(viewer.watch(world, task.name, label, reference, stiffness,
@@ -54,7 +57,8 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
             record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
                              force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies,
                              log_every=cfg.log_every, controller=cfg.controller,
-                             stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m)
+                             stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
+                             command_rng=np.random.default_rng(np.random.SeedSequence(command_seed)))
         except UnstableSimulationError as exc:
             if not label:
                 raise
@@ -127,14 +131,15 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         reference = learned.rollout(t_ctrl)
         note("final", len(done), cfg.rounds)
         final = _final(task, t_log, execute_task(task, reference, learned.stiffness(t_ctrl), draws, None, cfg,
-                                                 label="final evaluation", viewer=shown_in), draws,
+                                                 label="final evaluation", viewer=shown_in,
+                                                 command_seed=(seed, len(done), 2)), draws,
                        reference[:: cfg.log_every], k_max)
         evaluations = {}
-        for k in cfg.constant_stiffness_evaluations_n_per_m:
+        for j, k in enumerate(cfg.constant_stiffness_evaluations_n_per_m):
             note(f"constant {k:g} N/m", len(done), cfg.rounds)
             constant = np.full((n_ctrl, 3), float(k))
             ex = execute_task(task, reference, constant, draws, None, cfg, label=f"constant {k:g} N/m evaluation",
-                              viewer=shown_in)
+                              viewer=shown_in, command_seed=(seed, len(done), 3 + j))
             evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every], k_max)
         return RunRecord(
             task=task_name, learner=learner_name, variant=variant, seed=int(seed),
@@ -152,7 +157,8 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         draws = task.draw(rng)
         reference, stiffness = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
         note("nc", i, cfg.rounds)
-        nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", viewer=viewer)
+        nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", viewer=viewer,
+                          command_seed=(seed, i, 0))
         xi_ref = reference[:: cfg.log_every]
         view = RoundView(i, t_log, xi_ref, nc.pose, nc.stiffness)
         while True:  # a person may execute the correction again before the update
@@ -160,7 +166,7 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
                 session.before_correction(i)
             note("corr", i, cfg.rounds)
             corr = execute_task(task, reference, stiffness, draws, teacher.correction(task, view), cfg,
-                                label=f"round {i}, xi_corr", viewer=viewer)
+                                label=f"round {i}, xi_corr", viewer=viewer, command_seed=(seed, i, 1))
             if session is None or session.accept(i):
                 break
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)

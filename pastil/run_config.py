@@ -39,6 +39,12 @@ class ControllerConfig(ImpedanceGains):
         Largest allowed joint speed magnitude as a multiple of the Panda's joint velocity limits.
     max_saturation_s : float or None
         Longest allowed continuous time with some joint torque at its limit, s; None for no limit.
+    command_period_steps : int
+        The controller computes a torque every this many physics steps (1: every step, the ideal loop); the
+        thesis's ROS node had a period it does not give (:mod:`pastil.sim.command_link`).
+    max_command_delay_s : float
+        Each command reaches the plant after a delay drawn uniformly from [0, this] s, from the run's seed (0: at
+        once); the thesis gives none.
 
     The defaults are the task runs': divergence (NaN/inf, or joints at ten times their rated speed, which no
     physical push produces), not the Panda's rated limits. A teacher dragging the arm up to 0.8 m from a stiff
@@ -53,9 +59,16 @@ class ControllerConfig(ImpedanceGains):
     feedforward: bool = True
     max_joint_speed_ratio: float = 10.0
     max_saturation_s: float | None = None
+    command_period_steps: int = 1
+    max_command_delay_s: float = 0.0
 
     def __post_init__(self):
         super().__post_init__()
+        if isinstance(self.command_period_steps, bool) or int(self.command_period_steps) != self.command_period_steps \
+                or self.command_period_steps < 1:
+            raise ValueError(f"command_period_steps must be an integer >= 1, got {self.command_period_steps!r}")
+        if not 0.0 <= self.max_command_delay_s <= 0.1:
+            raise ValueError(f"max_command_delay_s must be in [0, 0.1] s, got {self.max_command_delay_s!r}")
         if isinstance(self.dynamics_every, bool) or int(self.dynamics_every) != self.dynamics_every \
                 or self.dynamics_every < 1:
             raise ValueError(f"dynamics_every must be an integer >= 1, got {self.dynamics_every!r}")
@@ -91,6 +104,10 @@ class RunConfig:
         Correction rounds (10 for Push and Lift, 15 for Reuse by default).
     control_dt_s : float
         Control and physics period (1 kHz, as libfranka).
+    contact_friction : float
+        Lateral friction coefficient of every task body and table (PyBullet's default 0.5; Bullet multiplies the
+        two bodies' coefficients at a contact). The thesis names none; Gazebo's ODE gives a body without a
+        ``<surface>`` element mu = 1.
     log_every : int
         Control steps per logged sample (10: 100 Hz, the rate of every stored trajectory and of learning).
     constant_stiffness_evaluations_n_per_m : tuple of float
@@ -107,6 +124,7 @@ class RunConfig:
     profile: str = "default"
     rounds: int = 10
     control_dt_s: float = 0.001
+    contact_friction: float = 0.5
     log_every: int = 10
     constant_stiffness_evaluations_n_per_m: tuple[float, ...] = ()
 
@@ -117,6 +135,8 @@ class RunConfig:
             raise ValueError(f"control_dt_s must be in (0, 0.01] s, got {self.control_dt_s}")
         if self.log_every < 1:
             raise ValueError(f"log_every must be >= 1, got {self.log_every}")
+        if not 0.0 <= self.contact_friction <= 10.0:
+            raise ValueError(f"contact_friction must be in [0, 10], got {self.contact_friction!r}")
         check_profile(self.profile)
         from pastil.sim.robot_model import ROBOT_MODELS
 

@@ -248,10 +248,12 @@ class World:
     window : GuiWindow, optional
         Build the world in this window's client instead, after emptying it (``resetSimulation``), exactly as in a
         client of its own, so that it simulates bit for bit the same; the window stays open when the world closes.
+    box_friction : float
+        Lateral friction of every box added without one of its own (the tasks' bodies and tables).
     """
 
     def __init__(self, gui: bool = False, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
-                 visuals: bool | None = None, window: GuiWindow | None = None):
+                 visuals: bool | None = None, window: GuiWindow | None = None, box_friction: float = 0.5):
         model = _robot_model(robot_model)
         if gui and window is not None:
             raise ValueError("a world opens a GUI window of its own (gui=True) or is built in one (window=...), "
@@ -259,6 +261,7 @@ class World:
         self._owned_window = GuiWindow() if gui else None
         self.window = self._owned_window or window
         self.dt_s = float(dt_s)
+        self.box_friction = float(box_friction)
         self.visuals = self.window is not None if visuals is None else bool(visuals)
         self._force = None
         self._ee_pos = None
@@ -311,15 +314,17 @@ class World:
 
     # -- scene ----------------------------------------------------------------------------------------------
     def add_box(self, half_extents_m, position_m, mass_kg: float, rgba=(0.8, 0.5, 0.2, 1.0), fixed: bool = False,
-                lateral_friction: float = 0.5) -> int:
-        """Add a box; ``fixed`` (or zero mass) makes it static. Returns its body id."""
+                lateral_friction: float | None = None) -> int:
+        """Add a box; ``fixed`` (or zero mass) makes it static; its lateral friction is the world's
+        ``box_friction`` unless given. Returns its body id."""
         c = self._c
         half = [float(h) for h in half_extents_m]
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(rgba), physicsClientId=c)
         body = p.createMultiBody(0.0 if fixed else float(mass_kg), col, vis, [float(x) for x in position_m],
                                  physicsClientId=c)
-        p.changeDynamics(body, -1, lateralFriction=float(lateral_friction), physicsClientId=c)
+        friction = self.box_friction if lateral_friction is None else lateral_friction
+        p.changeDynamics(body, -1, lateralFriction=float(friction), physicsClientId=c)
         return body
 
     def set_mass(self, body: int, mass_kg: float) -> None:
