@@ -117,7 +117,8 @@ SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
 #: Every factor, in the order of the issue that asked for them. The thesis's values are read from its text: eq. 2.2
 #: with K_M = I and no F/T sensor (2.1.3), no force cap (none is described), pydmps (4.4.5, Appendix A), the
 #: slightly rising Lift Z (4.4.5), panda_simulator's franka_panda_description with the identified dynamics of Gaz et
-#: al. 2019 and its joint damping and friction (Appendix F.2.1).
+#: al. 2019 and its joint damping and friction (Appendix F.2.1); where the thesis is silent, Gazebo's default
+#: (the contact friction of a body without a ``<surface>`` element, ODE's mu = 1).
 FACTORS: dict[str, Factor] = {f.name: f for f in (
     Factor("inertia", "closed-loop inertia: the robot's own Λ (K in N/m) | the unit inertia of eq. 2.2 (K_M = I)",
            thesis={"controller.inertia": "unit"}, ours={"controller.inertia": "robot"}),
@@ -132,6 +133,8 @@ FACTORS: dict[str, Factor] = {f.name: f for f in (
            thesis={"task.demo_z_rise_m": 0.005}, ours={"task.demo_z_rise_m": 0.0}, tasks=("lift",)),
     Factor("translations-only", "positions learned on all six DOFs (both) | on x, y, z only",
            thesis={"policy.learn_rotations": False}, ours={}, departure=False),
+    Factor("friction", "contact friction of the task bodies and tables: PyBullet's default 0.5 | Gazebo/ODE's "
+           "default 1.0 (the thesis names none)", thesis={"contact_friction": 1.0}, ours={"contact_friction": 0.5}),
     Factor("separate-rates", "PASTIL and HA-PASTIL share one tuned (alpha, beta) (both) | each its own best",
            thesis={}, ours={}, departure=False, by_profile=SEPARATE_RATES),
 )}
