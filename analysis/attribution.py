@@ -40,7 +40,8 @@ from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
-           "claims_table", "evidence_table", "stability_table", "explanation_table", "explanation_counts",
+           "claims_table", "evidence_table", "stability_table", "explanation_table", "robustness_table",
+           "explanation_counts",
            "final_cost_table", "figure", "write_attribution"]
 
 #: A claim's ``holds`` -> the cell of the table.
@@ -283,6 +284,41 @@ def explanation_table(table: pd.DataFrame, stability: Mapping[str, Stability]) -
     return pd.DataFrame(rows, columns=["claim", "thesis profile", "default", "what explains it"])
 
 
+def robustness_table(table: pd.DataFrame, stability: Mapping[str, Stability] | None = None) -> pd.DataFrame | None:
+    """Per run claim, whether its verdict under the thesis profile survives the values the thesis does not give.
+
+    The swept values are the thesis profile's own and those of its silence configurations (a factor with
+    ``silence``: ``thesis-friction``, ``thesis+rate-0.5ms``, ...) that ``table`` has. Columns: ``claim`` (its id),
+    ``thesis profile`` (✔/✘/?, ° as :func:`explanation_table`), ``robustness`` ("holds at every swept value",
+    "holds at none", or "holds at some: where it holds", with the values that could not be decided named) and
+    ``values`` (how many were decided). None when the table has no silence configuration beside the thesis.
+    """
+    from pastil.profiles import FACTORS
+
+    swept = [c for c in table.columns if c in CONFIGURATIONS and CONFIGURATIONS[c].base == "thesis"
+             and FACTORS[CONFIGURATIONS[c].factor].silence]
+    if "thesis" not in table.columns or not swept:
+        return None
+    columns = ["thesis", *swept]
+    rows = []
+    for i, row in table.iterrows():
+        decided = [c for c in columns if row[c] != "not computable"]
+        held = [c for c in decided if row[c] == "supported"]
+        if decided and len(held) == len(decided):
+            words = "holds at every swept value"
+        elif not held:
+            words = "holds at none"
+        else:
+            words = "holds at some: " + ", ".join(f"`{c}`" for c in held)
+        undecided = [c for c in columns if c not in decided]
+        if undecided:
+            words += f" (not computable at {', '.join(f'`{c}`' for c in undecided)})"
+        shaky = stability is not None and "thesis" in stability and stability["thesis"].stable(i) is False
+        rows.append({"claim": row.claim.split(":")[0], "thesis profile": MARKS[row["thesis"]] + ("°" if shaky else ""),
+                     "robustness": words, "values": f"{len(decided)} of {len(columns)}"})
+    return pd.DataFrame(rows, columns=["claim", "thesis profile", "robustness", "values"])
+
+
 def explanation_counts(explained: pd.DataFrame) -> str:
     """One line counting the claims of :func:`explanation_table` by the profiles' verdicts."""
     held = {name: explained[name].str.startswith("✔") for name in ("default", "thesis profile")}
@@ -423,6 +459,7 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
     table, change = claims_table(verdicts, bases, stability), changes(verdicts, bases)
     evidence, stable = evidence_table(verdicts), stability_table(verdicts, stability)
     explained = explanation_table(table, stability)
+    robust = robustness_table(table, stability)
     costs = final_cost_table(runs)
 
     written = [out / "attribution.csv", out / "attribution_evidence.csv", out / "attribution_stability.csv",
@@ -442,6 +479,11 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
                 "✔ supported, ✘ not supported, ? not computable; ° a verdict, or a flip with a verdict, that some "
                 "leave-one-seed-out subset does not reach.", "", _markdown(explained), explanation_counts(explained),
                 ""]),
+            *([] if robust is None else [
+                "## Robustness under the thesis profile: the values the thesis does not give", "",
+                "The thesis profile's verdict at its own values and at each swept value of a silence (friction, "
+                "rate, pydmps's dt, the loop's timing); a claim holds under the thesis profile only if it holds at "
+                "every one.", "", _markdown(robust), ""]),
             "## Stability: how many leave-one-seed-out subsets reach each verdict", "",
             f"k/n: k of the n subsets (one seed left out each) reach the verdict on all seeds; – under "
             f"{JACKKNIFE_MIN_SEEDS} seeds.", "", _markdown(stable),

@@ -85,9 +85,10 @@ class Configuration:
 def _configurations() -> dict[str, Configuration]:
     # each profile is followed by its one-factor configurations, so a base is always run before what borrows from it
     out = [Configuration("default", "default")]
-    out += [Configuration(f"default+{name}", "default", name) for name in FACTORS]
+    out += [Configuration(f"default+{name}", "default", name) for name, f in FACTORS.items() if "default" in f.profiles]
     out.append(Configuration("thesis", "thesis"))
-    out += [Configuration(f"thesis{'-' if f.departure else '+'}{name}", "thesis", name) for name, f in FACTORS.items()]
+    out += [Configuration(f"thesis{'-' if f.departure else '+'}{name}", "thesis", name) for name, f in FACTORS.items()
+            if "thesis" in f.profiles]
     return {c.name: c for c in out}
 
 

@@ -46,6 +46,12 @@ class Factor:
     by_profile : mapping of profile to (learner to overrides), optional
         For an alternative whose learner overrides depend on the profile it is switched on from (each profile's
         own separately tuned rates).
+    profiles : tuple of str
+        The profiles it is switched from (the attribution's configurations): both, or the thesis's only for a value
+        of a silence swept around the thesis profile.
+    silence : bool
+        A setting the thesis does not give (friction, rate, pydmps's dt, the loop's timing): the thesis profile's
+        verdict on a claim is robust only if it holds at every value swept (:data:`SILENCES`).
     """
 
     name: str
@@ -57,6 +63,8 @@ class Factor:
     learners_ours: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     departure: bool = True
     by_profile: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(default_factory=dict)
+    profiles: tuple[str, ...] = ("default", "thesis")
+    silence: bool = False
 
     def overrides(self, side: str, task: str, learner: str, profile: str = "default") -> dict[str, Any]:
         """The overrides of ``side`` (``"thesis"`` or ``"ours"``) for a run of ``task`` with ``learner``; an
@@ -114,6 +122,17 @@ SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
                             "ha-pastil": {"alpha_n_per_m2": 200.0, "beta": 225.0}}, RAW_SAMPLES_RATIO),
 }
 
+#: pydmps's grid at the demonstration's own spacing: int(1 / (1 / 520)) samples (T = 521 at 100 Hz over 5.2 s).
+OWN_GRID_SAMPLES = int(1.0 / (1.0 / 520))
+
+
+def _around_thesis(name: str, what: str, overrides: Mapping[str, Any],
+                   learners: Mapping[str, Mapping[str, Any]] | None = None) -> Factor:
+    """Another value of a silence, switched on from the thesis profile only."""
+    return Factor(name, what, thesis=overrides, ours={}, departure=False, learners=learners or {},
+                  profiles=("thesis",), silence=True)
+
+
 #: Every factor, in the order of the issue that asked for them. The thesis's values are read from its text: eq. 2.2
 #: with K_M = I and no F/T sensor (2.1.3), no force cap (none is described), pydmps (4.4.5, Appendix A), the
 #: slightly rising Lift Z (4.4.5), panda_simulator's franka_panda_description with the identified dynamics of Gaz et
@@ -134,10 +153,23 @@ FACTORS: dict[str, Factor] = {f.name: f for f in (
     Factor("translations-only", "positions learned on all six DOFs (both) | on x, y, z only",
            thesis={"policy.learn_rotations": False}, ours={}, departure=False),
     Factor("friction", "contact friction of the task bodies and tables: PyBullet's default 0.5 | Gazebo/ODE's "
-           "default 1.0 (the thesis names none)", thesis={"contact_friction": 1.0}, ours={"contact_friction": 0.5}),
+           "default 1.0 (the thesis names none)", thesis={"contact_friction": 1.0}, ours={"contact_friction": 0.5},
+           silence=True),
     Factor("separate-rates", "PASTIL and HA-PASTIL share one tuned (alpha, beta) (both) | each its own best",
            thesis={}, ours={}, departure=False, by_profile=SEPARATE_RATES),
+    # the silences' other values, swept around the thesis profile (its own values: 1 ms, pydmps's dt 0.01, the
+    # ideal loop); the rate keeps learning at 100 Hz, and pydmps's dt carries the rates mapped to its grid
+    _around_thesis("rate-0.5ms", "control and physics rate 2 kHz (the thesis names none)",
+                   {"control_dt_s": 0.0005, "log_every": 20}),
+    _around_thesis("rate-2ms", "control and physics rate 500 Hz (the thesis names none)",
+                   {"control_dt_s": 0.002, "log_every": 5}),
+    _around_thesis("pydmps-dt-own", "pydmps's dt the demonstration's own spacing, 1/(T - 1), instead of its "
+                   "default 0.01 (the thesis names none), with the rates mapped to that grid",
+                   {"policy.pydmps_dt": None}, learners=mapped_rates(THESIS_RATES, 100 / OWN_GRID_SAMPLES)),
 )}
+
+#: The factors that are values of a silence of the thesis (:attr:`Factor.silence`).
+SILENCES: tuple[str, ...] = tuple(n for n, f in FACTORS.items() if f.silence)
 
 #: Profile name -> one line for ``--help``.
 PROFILES: dict[str, str] = {

@@ -54,9 +54,11 @@ def test_the_configurations_are_both_profiles_and_each_factor_switched_from_each
     departures = [n for n, f in FACTORS.items() if f.departure]
     alternatives = [n for n, f in FACTORS.items() if not f.departure]
     assert alternatives and departures  # both kinds are exercised below
-    expected = ({"default", "thesis"} | {f"default+{n}" for n in FACTORS} | {f"thesis-{n}" for n in departures}
-                | {f"thesis+{n}" for n in alternatives})
-    assert len(CONFIGURATIONS) == 2 + 2 * len(departures) + 2 * len(alternatives)
+    around_thesis = [n for n in alternatives if FACTORS[n].profiles == ("thesis",)]
+    assert around_thesis and all(FACTORS[n].silence for n in around_thesis)  # silences' values, thesis side only
+    expected = ({"default", "thesis"} | {f"default+{n}" for n in FACTORS if n not in around_thesis}
+                | {f"thesis-{n}" for n in departures} | {f"thesis+{n}" for n in alternatives})
+    assert len(CONFIGURATIONS) == 2 + 2 * len(departures) + 2 * len(alternatives) - len(around_thesis)
     assert set(CONFIGURATIONS) == expected
     names = list(CONFIGURATIONS)
     for name, config in CONFIGURATIONS.items():
@@ -309,3 +311,24 @@ def test_the_explanation_names_the_factors_by_the_profiles_verdicts_and_marks_wh
         "Of the 5 run claims, 1 hold under both profiles, 2 fail under both (2 of them unexplained), 1 hold only "
         "under the thesis profile and 1 only under ours.")
     assert attribution_analysis.explanation_table(table.drop(columns="thesis"), stability) is None
+
+
+def test_a_thesis_verdict_is_robust_only_if_it_holds_at_every_swept_value_of_the_silences():
+    s, n, c = "supported", "NOT supported", "not computable"
+    table = pd.DataFrame([
+        # claim, thesis, thesis-friction (mu 0.5), thesis+rate-2ms, thesis-inertia (a departure, not a silence)
+        ("a: everywhere", s, s, s, n),
+        ("b: at 1 ms only", s, n, n, s),
+        ("c: nowhere", n, n, n, s),
+        ("d: where decided", s, c, s, s),
+        ("e: only at another value", n, s, c, n),
+    ], columns=["claim", "thesis", "thesis-friction", "thesis+rate-2ms", "thesis-inertia"])
+    stability = {"thesis": attribution_analysis.Stability((3, 2, 3, 3, 3), 3)}
+    robust = attribution_analysis.robustness_table(table, stability)
+    assert list(robust["thesis profile"]) == ["✔", "✔°", "✘", "✔", "✘"]
+    assert list(robust.robustness) == [
+        "holds at every swept value", "holds at some: `thesis`", "holds at none",
+        "holds at every swept value (not computable at `thesis-friction`)",
+        "holds at some: `thesis-friction` (not computable at `thesis+rate-2ms`)"]
+    assert list(robust["values"]) == ["3 of 3", "3 of 3", "3 of 3", "2 of 3", "2 of 3"]
+    assert attribution_analysis.robustness_table(table.drop(columns=["thesis-friction", "thesis+rate-2ms"])) is None

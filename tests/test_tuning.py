@@ -227,9 +227,8 @@ def test_the_sensitivity_figure_skips_a_table_without_rule_learners(tmp_path, ca
 
 
 def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments():
-    from pastil.tuning import PYDMPS_CANDIDATES, candidates
-
     from pastil.profiles import THESIS_RATES
+    from pastil.tuning import PYDMPS_CANDIDATES, candidates
 
     assert candidates("default") is CANDIDATES
     grid = PYDMPS_CANDIDATES
