@@ -136,14 +136,16 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
         Local processes (default: one per core); with ``scheduler="local"`` the LocalCluster's workers.
     scheduler : str, optional
         None for a local process pool; ``"local"`` for an embedded Dask ``LocalCluster`` (processes, one thread
-        each); otherwise a Dask scheduler address (``tcp://host:8786``).
+        each, TLS with throw-away certificates); otherwise a Dask scheduler address (``tls://host:8786``, the
+        client's certificates from the Dask configuration: :func:`pastil.sweep.scheduler.connect`).
     timeout_s : float
         How long to try to reach a remote scheduler.
 
     Raises
     ------
     pastil.errors.PastilError
-        Dask is not installed (the message says how to install it), or the scheduler does not answer.
+        Dask is not installed (the message says how to install it), or the scheduler does not answer or refuses
+        the client's certificate.
     """
     workers = workers or os.cpu_count() or 1
     if workers < 1:
@@ -160,22 +162,20 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
         return
     try:
         from distributed import Client, LocalCluster
+
+        from pastil.sweep.scheduler import connect, temporary_security
     except ImportError:
         raise PastilError(f"--scheduler needs Dask distributed, which is not installed: {INSTALL_HINT}") from None
     with contextlib.ExitStack() as stack:
         if scheduler == "local":
             stack.enter_context(one_blas_thread_for_children())
             cluster = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                       dashboard_address=None, silence_logs=logging.ERROR))
+                                                       dashboard_address=None, silence_logs=logging.ERROR,
+                                                       security=temporary_security()))
             client = stack.enter_context(Client(cluster))
             description = f"a Dask LocalCluster of {workers} worker process{'es' if workers > 1 else ''}"
         else:
-            try:
-                client = Client(scheduler, timeout=timeout_s)
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise PastilError(f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s "
-                                  f"({type(exc).__name__}); is `dask scheduler` running there?") from None
-            stack.enter_context(client)
+            client = stack.enter_context(connect(scheduler, timeout_s))
             n = sum(client.nthreads().values())
             description = f"the Dask scheduler at {scheduler} ({n} worker thread{'s' if n != 1 else ''} now)"
         executor = client.get_executor()
