@@ -80,10 +80,10 @@ def _content(path: Path) -> dict:
     return items
 
 
-def assert_same_runs(a: Path, b: Path) -> None:
+def assert_same_runs(a: Path, b: Path, n_runs: int = N_RUNS) -> None:
     files_a = sorted(p.name for p in (a / "runs").iterdir())
     files_b = sorted(p.name for p in (b / "runs").iterdir())
-    assert files_a == files_b and len(files_a) == N_RUNS  # every run exactly once, nothing else (no temp file)
+    assert files_a == files_b and len(files_a) == n_runs  # every run exactly once, nothing else (no temp file)
     for name in files_a:
         ca, cb = _content(a / "runs" / name), _content(b / "runs" / name)
         assert ca.keys() == cb.keys(), name
