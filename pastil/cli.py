@@ -459,7 +459,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help=f"the profile of every run (default: the grid's, else default): {profile_help}")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on a Dask cluster (tcp://host:8786), or 'local' for an embedded LocalCluster")
+                       help="run on a Dask cluster (tls://host:8786, with the client's certificates from the Dask "
+                            "configuration: docs/cluster.md), or 'local' for an embedded LocalCluster")
     sweep.add_argument("--scheduler-timeout", type=float, default=5.0, metavar="S",
                        help="seconds to wait for the scheduler to answer")
     sweep.add_argument("--out", type=Path, default=DEFAULT_OUT / "sweep",

@@ -134,6 +134,19 @@ def test_a_client_without_the_cluster_s_certificates_is_refused_in_one_line_with
         assert not list(out.glob("runs/*.h5")), case
 
 
+def test_a_tls_address_where_nothing_listens_asks_for_a_tls_scheduler_within_the_timeout(tls_cluster, tmp_path):
+    from pastil.sweep.scheduler import connect
+
+    _, security = tls_cluster
+    start = time.perf_counter()
+    with dask.config.set(_client_configuration(tmp_path, security.tls_ca_file, security.tls_client_cert,
+                                               security.tls_client_key)), \
+            pytest.raises(PastilError, match=r"cannot reach the Dask scheduler at tls://127\.0\.0\.1:9 within 1 s "
+                                             r"\(OSError\); is `dask scheduler` running there, with --tls-ca-file"):
+        connect("tls://127.0.0.1:9", 1.0)
+    assert time.perf_counter() - start < 1.0 + 2.0
+
+
 def test_a_configuration_that_requires_encryption_refuses_a_tcp_address_before_connecting():
     from pastil.sweep.scheduler import connect
 

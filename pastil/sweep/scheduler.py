@@ -56,7 +56,7 @@ def connect(address: str, timeout_s: float):
             raise PastilError(f"TLS certificate problem with the Dask scheduler at {address}: "
                               f"{type(failure).__name__}: {_one_line(failure)}; the client's certificate must be "
                               f"signed by the scheduler's CA, and the scheduler's by the client's; {_HOW}") from None
-        hint = "is `dask scheduler` running there?"
+        hint = "is `dask scheduler` running there" + (", with --tls-ca-file, --tls-cert and --tls-key?" if tls else "?")
         if address.startswith("tcp://") and any(isinstance(link, ConnectionResetError) for link in _chain(exc)):
             hint = "it closed the connection: a TLS scheduler's address starts with tls://"
         raise PastilError(f"cannot reach the Dask scheduler at {address} within {timeout_s:g} s "
