@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import logging
 import os
 import re
 import shutil
@@ -68,11 +69,9 @@ def reference(grid_file, tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def tls_cluster():
     """A LocalCluster that speaks TLS only, with throw-away certificates: (scheduler address, its Security)."""
-    import logging
-
     security = distributed.Security.temporary()
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, security=security,
-                                  dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+                                  dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster:
         yield cluster.scheduler_address, security
 
 
@@ -254,21 +253,24 @@ def test_the_docs_recipe_runs_a_real_tls_scheduler_and_worker_on_loopback(refere
                 started.append(subprocess.Popen([str(dask_cli), *argv], env=env, stdout=logs, stderr=logs,
                                                 cwd=tmp_path))
             _wait_for_port(port, started[0])  # so that only the certificate can fail the refused client
-            swept = subprocess.run([*sweep, "--scheduler-timeout", "30", "--out", str(tmp_path / "out")],
-                                   env=env, capture_output=True, text=True, timeout=180)
+            # the sweep waits for the worker to start; meanwhile, the stranger is refused
+            swept = subprocess.Popen([*sweep, "--scheduler-timeout", "30", "--out", str(tmp_path / "out")],
+                                     env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            started.append(swept)
             start = time.perf_counter()
             refused = subprocess.run([*sweep, "--scheduler-timeout", str(TIMEOUT_S), "--out", str(tmp_path / "no")],
                                      env=stranger_env, capture_output=True, text=True, timeout=60)
-            elapsed = time.perf_counter() - start  # the interpreter's start and imports included
+            elapsed = time.perf_counter() - start  # its interpreter's start and imports included, on a busy machine
+            swept_out, swept_err = swept.communicate(timeout=180)
         finally:
             _stop(*reversed(started))
-    assert swept.returncode == 0 and "Traceback" not in swept.stderr, swept.stderr[-2000:]
-    assert f"on the Dask scheduler at {address}" in swept.stdout
+    assert swept.returncode == 0 and "Traceback" not in swept_err, swept_err[-2000:]
+    assert f"on the Dask scheduler at {address}" in swept_out
     assert_same_runs(reference, tmp_path / "out", N_RUNS)
     lines = refused.stderr.strip().splitlines()
     assert refused.returncode == 1 and len(lines) == 1, refused.stderr[-2000:]
     assert lines[0].startswith("pastil: error: TLS certificate problem with the Dask scheduler at")
-    assert elapsed < TIMEOUT_S + 15.0
+    assert elapsed < TIMEOUT_S + 20.0  # a bounded wait, not a hang (the in-process test times it closely)
     assert "Register worker addr: tls://127.0.0.1:" in (tmp_path / "cluster.log").read_text()
 
 
