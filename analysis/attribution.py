@@ -38,6 +38,7 @@ from pastil.attribution import CONFIGURATIONS, parse_configurations, with_bases
 from pastil.errors import PastilError
 from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
+from pastil.writing import write_file
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
            "claims_table", "evidence_table", "stability_table", "explanation_table", "explanation_counts",
@@ -427,11 +428,11 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
 
     written = [out / "attribution.csv", out / "attribution_evidence.csv", out / "attribution_stability.csv",
                out / "final_costs.csv"]
-    table.to_csv(written[0], index=False)
-    evidence.to_csv(written[1], index=False)
-    stable.to_csv(written[2], index=False)
+    write_file(written[0], table.to_csv(index=False))
+    write_file(written[1], evidence.to_csv(index=False))
+    write_file(written[2], stable.to_csv(index=False))
     # every digit, as analysis.tables: the CSV is for further analysis, the Markdown for reading
-    costs.to_csv(written[3], index=False, float_format="%.17g")
+    write_file(written[3], costs.to_csv(index=False, float_format="%.17g"))
     text = ["# Attribution: the thesis's claims under one factor at a time", "",
             "A factor *flips* a claim when its configuration's verdict differs from its profile's (both decided); "
             "*undecided by* names those where only one of the two could be checked. A flip is *robust* when both "
@@ -451,5 +452,5 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
             "Borrowed runs are the cells the factor leaves unchanged, read from the profile's folder.", "",
             _markdown(_runs_table(runs))]
     written.append(out / "attribution.md")
-    written[-1].write_text("\n".join(text))
+    write_file(written[-1], "\n".join(text))
     return written + figure(table, change, out, stability=stability)

@@ -19,6 +19,7 @@ import pandas as pd
 
 from analysis import style
 from pastil.dataset import read_run, run_identity
+from pastil.writing import write_file
 
 #: The learners whose rules read segments (the baselines have none worth splitting).
 LEARNERS = ("ha-pastil", "pastil")
@@ -118,6 +119,5 @@ def write_turn_table(paths, out_dir: Path) -> list[Path]:
     if table.empty:
         return []
     out = Path(out_dir) / "push_turn.csv"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out, index=False, float_format="%.17g")
+    write_file(out, table.to_csv(index=False, float_format="%.17g"))
     return [out]

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 # No backend is chosen here: a notebook keeps its inline plots; the command line picks Agg for its own process.
 import matplotlib.pyplot as plt
 import seaborn as sns
+
+from pastil.writing import write_file
 
 #: Names of the six Cartesian DOFs, in the order of every (T, 6) array.
 DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")
@@ -21,9 +24,14 @@ def setup() -> None:
 def save(fig: "plt.Figure", out_dir: Path, name: str) -> list[Path]:
     """Save ``fig`` as ``<out_dir>/<name>.png`` and ``.pdf`` without timestamps; close it; return both paths."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
-    fig.savefig(paths[0], dpi=150, metadata={"Software": None})
-    fig.savefig(paths[1], metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
-    plt.close(fig)
+    try:
+        for path, options in zip(paths, ({"dpi": 150, "metadata": {"Software": None}},
+                                         {"metadata": {"CreationDate": None, "ModDate": None, "Producer": None,
+                                                       "Creator": None}})):
+            drawn = io.BytesIO()  # drawn in memory, written by the one writer of every file (pastil.writing)
+            fig.savefig(drawn, format=path.suffix[1:], **options)
+            write_file(path, drawn.getvalue())
+    finally:
+        plt.close(fig)
     return paths

@@ -16,6 +16,7 @@ import pandas as pd
 from scipy import stats
 
 from pastil.dataset import check_one_configuration, costs_table
+from pastil.writing import write_file
 
 REFERENCE = "ha-pastil"
 #: (task, cost component) -> table name: Table 5.3 is the Reuse task's final objective.
@@ -117,8 +118,8 @@ def markdown(table: pd.DataFrame) -> str:
 
 def _write(table: pd.DataFrame, out_dir: Path, name: str) -> list[Path]:
     # the CSV keeps every digit (17 significant round-trip a float64) for further analysis; the Markdown is for reading
-    table.to_csv(out_dir / f"{name}.csv", index=False, float_format="%.17g")
-    (out_dir / f"{name}.md").write_text(markdown(table))
+    write_file(out_dir / f"{name}.csv", table.to_csv(index=False, float_format="%.17g"))
+    write_file(out_dir / f"{name}.md", markdown(table))
     return [out_dir / f"{name}.csv", out_dir / f"{name}.md"]
 
 

@@ -80,7 +80,7 @@ _WHOLE_CHUNK_BYTES = 1 << 20
 # ---------------------------------------------------------------------------------------------------- writing
 
 def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False) -> Path:
-    """Write one run to an HDF5 file, atomically (temporary name, ``complete`` flag, rename).
+    """Write one run to an HDF5 file, atomically (built in memory, temporary name, fsync, rename).
 
     Parameters
     ----------
@@ -100,9 +100,12 @@ def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
+    pastil.writing.WriteError
+        The file cannot be written (a full disk, a read-only folder, ...); the run is then kept in a rescue folder
+        if one has room, and the message says where.
     """
     path = Path(path)
-    with atomic_h5(path, force=force) as f:
+    with atomic_h5(path, force=force, result="the run") as f:
         stamp(f, kind=KIND, schema_version=SCHEMA_VERSION, config=record.config)
         f.attrs["task"] = record.task
         f.attrs["learner"] = record.learner
@@ -418,10 +421,12 @@ def write_study(path: str | os.PathLike, config: Mapping[str, Any],
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
+    pastil.writing.WriteError
+        The file cannot be written; the study is then kept in a rescue folder if one has room, as a run is.
     """
     path = Path(path)
     options = {"compression": "gzip", "shuffle": True} if compress else {}
-    with atomic_h5(path, force=force) as f:
+    with atomic_h5(path, force=force, result="the study") as f:
         stamp(f, kind="study", schema_version=schema_version, config=dict(config))
         for name, value in arrays.items():
             if isinstance(value, Mapping):

@@ -15,7 +15,8 @@ import h5py
 import numpy as np
 
 from pastil import __version__
-from pastil.errors import DataFileError, OutputExistsError, PastilError
+from pastil.errors import DataFileError, PastilError
+from pastil.writing import write_file
 
 #: Identifies a file as written by pastil; readers refuse files without it.
 FORMAT_NAME = "pastil"
@@ -84,51 +85,43 @@ def ensure_writable(folder: str | os.PathLike) -> Path:
     return folder
 
 
-def _partial_name(path: Path, pid: int) -> Path:
-    return path.with_name(f".{path.name}.partial-{pid}")
-
-
-def remove_stale_partials(folder: str | os.PathLike) -> None:
-    """Remove the temporary files in ``folder`` of :func:`atomic_h5` writers that no longer run (a process stopped
-    by Ctrl-C, SIGTERM or kill leaves its ``.<name>.partial-<pid>``); files of running writers are kept."""
-    for tmp in Path(folder).glob(".*.partial-*"):  # the names _partial_name makes
-        pid = tmp.name.rpartition("-")[2]
-        if pid.isdigit() and not _alive(int(pid)):
-            tmp.unlink(missing_ok=True)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
-
-
 @contextlib.contextmanager
-def atomic_h5(path: str | os.PathLike, *, force: bool = False) -> Iterator[h5py.File]:
-    """Open an HDF5 file for writing under a temporary name; mark it complete and rename it on success.
+def atomic_h5(path: str | os.PathLike, *, force: bool = False, result: str | None = None) -> Iterator[h5py.File]:
+    """Build an HDF5 file in memory; mark it complete and write it to ``path`` on success
+    (:func:`pastil.writing.write_file`).
 
-    A crash or an exception inside the block removes the temporary file, so no file at ``path`` ever looks
-    complete without being so. An existing ``path`` is refused unless ``force``.
+    HDF5 never writes to a disk: the file is made by its in-memory ("core") driver and its bytes are written by
+    plain Python I/O, so a failing write is one :class:`pastil.writing.WriteError` and never leaves the HDF5
+    library half-way through a write (it crashed the process on a full disk). An exception inside the block writes
+    nothing, so no file at ``path`` ever looks complete without being so. An existing ``path`` is refused unless
+    ``force``. ``result`` is what the file holds (``"the run"``), rescued elsewhere if it cannot be written (or
+    is refused).
     """
     path = Path(path)
-    if path.exists() and not force:
-        raise OutputExistsError(f"{path} exists; pass --force to overwrite it")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _partial_name(path, os.getpid())
-    try:
-        # HDF5 >= 1.10 file-format bounds: smaller chunk indices (a 15-round run file 2.55 -> 1.90 MB).
-        with h5py.File(tmp, "w", libver=("v110", "latest")) as f:
-            f.attrs["complete"] = False
-            yield f
-            f.attrs["complete"] = True
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    # HDF5 >= 1.10 file-format bounds: smaller chunk indices (a 15-round run file 2.55 -> 1.90 MB).
+    with h5py.File(path, "w", libver=("v110", "latest"), driver="core", backing_store=False) as f:
+        f.attrs["complete"] = False  # first, where it always was: the same bytes as files whose writer stopped
+        yield f
+        f.attrs["complete"] = True
+        image = _closed_image(f)
+    write_file(path, image, force=force, result=result)
+
+
+def _closed_image(f: h5py.File) -> bytes:
+    """The bytes of the in-memory file ``f``, byte for byte what HDF5 would leave on a disk at its close.
+
+    A flush releases the space aggregators' unused blocks, then flushes the metadata cache, which may place entries
+    from a fresh block and so leave up to a few kB unused at the end of the file (with the end-of-file address in
+    the superblock after them); a close releases those too. So flush until a flush changes nothing: then no
+    reserved space is left, and the image is the closed file's (measured: docs/reproduction-notes.md).
+    """
+    image = b""
+    while True:
+        f.flush()
+        flushed = f.id.get_file_image()
+        if flushed == image:
+            return image
+        image = flushed
 
 
 def open_checked(path: str | os.PathLike, *, kind: str, max_schema_version: int) -> h5py.File:

@@ -23,7 +23,8 @@ The animation is a GIF (Pillow), or an MP4 where the optional ``imageio-ffmpeg``
 
 from __future__ import annotations
 
-import os
+import io
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +39,7 @@ from pastil.provenance import ensure_writable
 from pastil.sim.world import Camera, World
 from pastil.tasks.base import Task
 from pastil.views import FORCE_RGB, PATH_RGB, REFERENCE_RGB, SOFT_RGB, STIFF_RGB, force_tips, stiffness_axes, task_view
+from pastil.writing import WriteError, write_file
 
 __all__ = ["EXECUTIONS", "FRAME_PERIOD_S", "Replay", "read_replay", "frames", "render", "default_output"]
 
@@ -281,20 +283,13 @@ def render(path: str | Path, *, execution: str | None = None, round_index: int |
     replays = [read_replay(path, "nc", round_index), read_replay(path, "final")] if compare else \
         [read_replay(path, execution, round_index)]
     out = Path(out) if out is not None else default_output(path, execution, round_index, compare)
-    writer = _writer(out)
+    encode = _encoder(out)
     ensure_writable(out.parent)
     panels = [frames(replay) for replay in replays]
     n = max(map(len, panels))
     shown = [_side_by_side(row) for row in zip(*(p + p[-1:] * (n - len(p)) for p in panels))]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # under a temporary name, then renamed: an interrupted render leaves no animation that looks complete
-    partial = out.with_name(f".{out.stem}.partial-{os.getpid()}{out.suffix}")
-    try:
-        writer(partial, shown)
-        os.replace(partial, out)
-    finally:
-        partial.unlink(missing_ok=True)
-    return out
+    # encoded in memory, written by the one writer of every file: no animation that looks complete but is not
+    return write_file(out, encode(shown))
 
 
 def _side_by_side(images: tuple) -> Image.Image:
@@ -309,33 +304,43 @@ def _side_by_side(images: tuple) -> Image.Image:
     return joined
 
 
-def _writer(out: Path):
-    """The function writing frames to ``out`` by its suffix, refusing at once what cannot be written."""
+def _encoder(out: Path):
+    """The function encoding frames for ``out`` by its suffix, refusing at once what cannot be written."""
     suffix = out.suffix.lower()
     if suffix == ".gif":
-        return _write_gif
+        return _encode_gif
     if suffix == ".mp4":
         try:
-            import imageio_ffmpeg  # noqa: F401  (only checked here; imported where it writes)
+            import imageio_ffmpeg  # noqa: F401  (only checked here; imported where it encodes)
         except ImportError:
             raise MissingDependencyError("writing MP4 needs the optional imageio-ffmpeg (pip install imageio-ffmpeg); "
                                          "or write a .gif") from None
-        return _write_mp4
+        return _encode_mp4
     raise ValueError(f"cannot write {out}: expected a .gif or .mp4 file")
 
 
-def _write_gif(out: Path, images: list[Image.Image]) -> None:
+def _encode_gif(images: list[Image.Image]) -> bytes:
     # One adaptive palette per frame; looping forever, as a figure in a page is watched.
-    images[0].save(out, save_all=True, append_images=images[1:], duration=int(FRAME_PERIOD_S * 1000), loop=0,
-                   optimize=True)
+    encoded = io.BytesIO()
+    images[0].save(encoded, format="GIF", save_all=True, append_images=images[1:],
+                   duration=int(FRAME_PERIOD_S * 1000), loop=0, optimize=True)
+    return encoded.getvalue()
 
 
-def _write_mp4(out: Path, images: list[Image.Image]) -> None:
+def _encode_mp4(images: list[Image.Image]) -> bytes:
     import imageio_ffmpeg
 
     width, height = images[0].size
-    sink = imageio_ffmpeg.write_frames(str(out), (width, height), fps=1.0 / FRAME_PERIOD_S, quality=7)
-    sink.send(None)  # start the encoder
-    for image in images:
-        sink.send(image.tobytes())
-    sink.close()
+    # ffmpeg seeks back in an MP4 it writes, so it writes a file: a temporary one, whose bytes are then written
+    with tempfile.TemporaryDirectory(prefix="pastil-render-") as folder:
+        encoded = Path(folder) / "render.mp4"
+        try:
+            sink = imageio_ffmpeg.write_frames(str(encoded), (width, height), fps=1.0 / FRAME_PERIOD_S, quality=7)
+            sink.send(None)  # start the encoder
+            for image in images:
+                sink.send(image.tobytes())
+            sink.close()
+        except (OSError, RuntimeError) as exc:  # ffmpeg failed (the temporary folder full, say): one line
+            raise WriteError(encoded, f"the MP4 encoder failed ({type(exc).__name__})",
+                             "the animation is not written") from None
+        return encoded.read_bytes()

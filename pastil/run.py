@@ -15,7 +15,6 @@ import contextlib
 import copy
 import dataclasses
 import functools
-import tempfile
 from pathlib import Path
 from typing import Callable
 
@@ -192,18 +191,6 @@ def check_output(path: Path, *, force: bool) -> None:
     ensure_writable(path.parent)
 
 
-def _rescue(record: RunRecord, path: Path) -> Path | None:
-    """Write ``record`` under ``path``'s name in a new folder of the current directory, else of the temporary
-    directory; return where, or None if neither can be written."""
-    for parent in (Path.cwd(), Path(tempfile.gettempdir())):
-        try:
-            folder = Path(tempfile.mkdtemp(prefix="pastil-rescued-", dir=parent))
-            return write_run(folder / path.name, record)
-        except (OSError, PastilError):
-            continue
-    return None
-
-
 def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: str = "default",
                 profile: str = "default", rounds: int | None = None, toml_path=None, assignments=(),
                 force: bool = False, progress=None, gui: bool = False, speed: float = 1.0) -> tuple[Path, RunRecord]:
@@ -225,9 +212,5 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
             if viewer is None or not viewer.window.was_closed():
                 raise
             raise PastilError(f"the window was closed before the run's end; nothing written to {path}") from None
-    try:
-        return write_run(path, record, force=force), record
-    except (OSError, OutputExistsError) as exc:  # e.g. a full disk, or another process wrote the file meanwhile
-        rescued = _rescue(record, path)
-        kept = f"the run is kept in {rescued}" if rescued else "no other folder could be written, the run is lost"
-        raise PastilError(f"cannot write {path} ({getattr(exc, 'strerror', None) or exc}); {kept}") from None
+    # a file that cannot be written is kept in a rescue folder, which the error names (pastil.writing)
+    return write_run(path, record, force=force), record

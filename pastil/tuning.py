@@ -44,6 +44,7 @@ import pandas as pd
 
 from pastil.errors import UnstableSimulationError
 from pastil.profiles import check_profile
+from pastil.writing import write_file
 
 __all__ = ["ALPHAS", "BETAS", "NONE_THRESHOLD_M", "SHARED", "CANDIDATES", "PYDMPS_CANDIDATES",
            "candidates", "TUNING_SEEDS",
@@ -187,9 +188,8 @@ def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = T
     table = pd.DataFrame(rows)
     if out is not None:
         out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
-        table.to_csv(out / "tuning.csv", index=False)
-        best(table).to_csv(out / "best.csv")
+        write_file(out / "tuning.csv", table.to_csv(index=False))
+        write_file(out / "best.csv", best(table).to_csv())
     return table
 
 

@@ -1,13 +1,15 @@
 """Work is never lost to its output: the folder is proven writable before anything is simulated, and a run whose
-file cannot be written at the end is kept under another name, which the error names."""
+file cannot be written at the end is kept in a rescue folder, which the error names."""
 
 from __future__ import annotations
 
 import errno
+from pathlib import Path
 
 import pytest
 
 import pastil.run
+import pastil.writing
 from pastil.cli import main
 from pastil.dataset import read_run
 from test_dataset import synthetic_run
@@ -57,20 +59,20 @@ def test_the_output_folder_is_created_and_left_clean(tmp_path, monkeypatch):
 def test_a_write_error_after_the_run_keeps_it_under_another_name(tmp_path, monkeypatch, capsys):
     record = synthetic_run()
     monkeypatch.setattr(pastil.run, "run_experiment", lambda *a, **k: record)
-    out = tmp_path / "runs"
-    real_write = pastil.run.write_run
+    out, rescue = tmp_path / "runs", tmp_path / "rescue"
+    real_replace = pastil.writing._replace
 
-    def disk_full_in_out(path, rec, **kwargs):
+    def disk_full_in_out(path, data):
         if path.parent == out:
             raise OSError(errno.ENOSPC, "No space left on device")
-        return real_write(path, rec, **kwargs)
+        return real_replace(path, data)
 
-    monkeypatch.setattr(pastil.run, "write_run", disk_full_in_out)
-    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(pastil.writing, "_replace", disk_full_in_out)
+    monkeypatch.setenv("PASTIL_RESCUE_DIR", str(rescue))
     assert main(["run", "push", "--out", str(out)]) == 1
     err = capsys.readouterr().err
-    assert err.startswith(f"pastil: error: cannot write {out / 'push_ha-pastil_default_seed000.h5'} "
-                          "(No space left on device); the run is kept in ")
-    kept = tmp_path / err.strip().rpartition("the run is kept in ")[2]
-    assert kept.parent.parent == tmp_path and kept.name == "push_ha-pastil_default_seed000.h5"
+    assert err.startswith(f"pastil: error: no space left on device writing {out / 'push_ha-pastil_default_seed000.h5'}"
+                          "; the run is kept in ")
+    kept = Path(err.strip().rpartition("the run is kept in ")[2])
+    assert kept.parent.parent == rescue and kept.name == "push_ha-pastil_default_seed000.h5"
     assert read_run(kept).final.cost == record.final.cost

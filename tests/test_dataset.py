@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import shutil
 
 import h5py
 import numpy as np
@@ -178,22 +177,22 @@ def test_layout_is_readable_with_plain_h5py(tmp_path):
         assert f["final"].attrs["cost"] == 0.2 and f["evaluations/constant_50"].attrs["cost_c_y"] == 0.3
 
 
-def test_interrupted_write_leaves_no_file_and_its_temporary_copy_reads_as_partial(tmp_path, monkeypatch):
+def test_interrupted_write_leaves_no_file_and_its_unfinished_image_reads_as_partial(tmp_path, monkeypatch):
     path = tmp_path / "out" / "run.h5"
-    left_by_kill = tmp_path / "left_by_kill.h5"
+    unfinished = tmp_path / "unfinished.h5"
 
     def interrupt(group, record):
-        # what kill -9 at this moment would leave on disk: the temporary file, rounds written, not complete
+        # the file as it stands in memory at this moment: rounds written, not complete
         group.file.flush()
-        shutil.copyfile(group.file.filename, left_by_kill)
+        unfinished.write_bytes(group.file.id.get_file_image())
         raise KeyboardInterrupt
 
     monkeypatch.setattr(dataset, "_final", interrupt)
     with pytest.raises(KeyboardInterrupt):
         write_run(path, synthetic_run())
-    assert list(path.parent.iterdir()) == []
+    assert not path.parent.exists()  # nothing reached the disk
     with pytest.raises(DataFileError, match="partial file"):
-        read_run(left_by_kill)
+        read_run(unfinished)
 
 
 def test_existing_output_refused_and_untouched_without_force(tmp_path):

@@ -21,8 +21,8 @@ from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
 from pastil.cli import main
 from pastil.dataset import study_name
-from pastil.provenance import remove_stale_partials
 from pastil.reproduce import reproduce
+from pastil.writing import remove_stale_partials
 
 
 def _span(prefix, first, last):

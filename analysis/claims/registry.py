@@ -17,6 +17,7 @@ import pandas as pd
 from scipy import stats
 
 from analysis.claims.evidence import Evidence, NotComputable
+from pastil.writing import write_file
 
 __all__ = ["SUPPORTED", "NOT_SUPPORTED", "NOT_COMPUTABLE", "ALPHA", "GROUPS", "Claim", "Verdict", "CLAIMS", "register",
            "evaluate", "report", "table", "write_scorecard", "welch_p"]
@@ -171,11 +172,10 @@ def write_scorecard(verdicts: Iterable[Verdict], out_dir) -> list[Path]:
     from analysis.tables import markdown
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     scorecard = table(verdicts)
-    scorecard.to_csv(out_dir / "scorecard.csv", index=False)
+    write_file(out_dir / "scorecard.csv", scorecard.to_csv(index=False))
     escaped = scorecard.apply(lambda c: c.map(lambda v: v.replace("|", "\\|") if isinstance(v, str) else v))
-    (out_dir / "scorecard.md").write_text(markdown(escaped.drop(columns="group")))
+    write_file(out_dir / "scorecard.md", markdown(escaped.drop(columns="group")))
     return [out_dir / "scorecard.csv", out_dir / "scorecard.md"]
 
 

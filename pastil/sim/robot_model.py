@@ -41,6 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pastil.writing import write_file
+
 #: The URDF every model starts from, relative to pybullet_data.
 BUNDLED_URDF = os.path.join("franka_panda", "panda.urdf")
 
@@ -174,20 +176,10 @@ def _write_urdf(bundled: str, inertials: tuple[tuple[str, LinkInertial], ...], v
     paths made absolute."""
     text = _generated_urdf_text(bundled, dict(inertials), visuals)
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    folder = os.path.join(tempfile.gettempdir(), "pastil-robot-models")
-    os.makedirs(folder, exist_ok=True)
-    path = os.path.join(folder, f"panda-{digest}.urdf")
+    path = os.path.join(tempfile.gettempdir(), "pastil-robot-models", f"panda-{digest}.urdf")
     if not os.path.exists(path):
-        # Written beside its final name and renamed: a reader never sees a partial file, and two writers of the
-        # same content just replace one another.
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".panda-", suffix=".urdf")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        # atomic: a reader never sees a partial file, and two writers of the same content replace one another
+        write_file(path, text)
     return path
 
 

@@ -25,10 +25,10 @@ import h5py
 
 from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError
-from pastil.provenance import remove_stale_partials
 from pastil.sweep import manifest as mf
 from pastil.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
 from pastil.sweep.grid import Grid, RunSpec, resolve_runs
+from pastil.writing import WriteError, remove_stale_partials
 
 __all__ = ["Summary", "Progress", "run_sweep", "RUNS"]
 
@@ -125,6 +125,18 @@ def _locked(out: Path) -> Iterator[None]:
         yield
 
 
+@contextlib.contextmanager
+def _stopped_by_write_errors(out: Path, entries: list[dict]) -> Iterator[None]:
+    """A file that cannot be written ends the sweep (no write failure clears by itself: a full disk, a read-only
+    folder, a quota, an I/O error), its error saying that every complete run is kept and a rerun resumes."""
+    try:
+        yield
+    except WriteError as exc:
+        complete = sum(e["status"] == mf.DONE for e in entries)
+        raise exc.keeping(f"{complete} complete run{'s are' if complete != 1 else ' is'} kept in {out / RUNS}; "
+                          "free space and rerun to resume") from None
+
+
 def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None, scheduler: str | None = None,
               scheduler_timeout_s: float = 5.0, force: bool = False,
               progress: Callable[[int, int], Progress] | None = Progress) -> Summary:
@@ -163,7 +175,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     manifest = mf.new(grid.to_dict(), entries)
     out.mkdir(parents=True, exist_ok=True)
     (out / RUNS).mkdir(exist_ok=True)
-    with _locked(out), sigterm_as_interrupt():
+    with _locked(out), sigterm_as_interrupt(), _stopped_by_write_errors(out, entries):
         old = mf.load(out)
         if old is not None and old["grid_hash"] != manifest["grid_hash"] and not force:
             raise PastilError(f"{out} holds another sweep (grid {old['grid_hash']}, this one {manifest['grid_hash']}); "
@@ -229,6 +241,9 @@ def _execute(todo, out, manifest, summary, workers, scheduler, timeout_s, progre
         except KeyboardInterrupt:
             summary.interrupted = True
             backend.stop_now()
+        except WriteError:  # the runs still running would have nowhere to go
+            backend.stop_now()
+            raise
         finally:
             if bar:
                 bar.close()

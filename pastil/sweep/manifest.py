@@ -1,7 +1,7 @@
 """The manifest of a sweep directory (``DIR/manifest.json``) and its failures file (``DIR/failures.csv``).
 
 The manifest holds the grid, one entry per resolved run (file, identity, config hash, status and what it cost),
-the pastil version, and the creation and update times. It is rewritten atomically (temporary file + ``os.replace``)
+the pastil version, and the creation and update times. It is rewritten atomically (:func:`pastil.writing.write_file`)
 each time a run finishes, so it is always a whole JSON document; the run files stay the truth about completeness
 (a rerun re-checks them), the manifest is their index.
 """
@@ -12,6 +12,7 @@ import collections
 import csv
 import datetime as _dt
 import hashlib
+import io
 import json
 import os
 from pathlib import Path
@@ -19,6 +20,7 @@ from typing import Any, Iterable
 
 from pastil import __version__
 from pastil.errors import PastilError
+from pastil.writing import write_file
 
 __all__ = ["MANIFEST", "FAILURES", "KIND", "SCHEMA_VERSION", "grid_hash", "new", "load", "save",
            "write_failures", "summary", "summary_data"]
@@ -71,16 +73,10 @@ def load(folder: str | os.PathLike) -> dict[str, Any] | None:
 
 
 def save(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path:
-    """Write the manifest atomically (temporary file, fsync, rename) with ``updated_utc`` set to now."""
+    """Write the manifest atomically (:func:`pastil.writing.write_file`) with ``updated_utc`` set to now."""
     path = Path(folder) / MANIFEST
     manifest["updated_utc"] = now()
-    tmp = path.with_name(f".{MANIFEST}.partial-{os.getpid()}")
-    with open(tmp, "w") as fh:
-        json.dump(manifest, fh, indent=1)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-    return path
+    return write_file(path, json.dumps(manifest, indent=1))
 
 
 def write_failures(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path | None:
@@ -90,14 +86,12 @@ def write_failures(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path 
     if not failed:
         path.unlink(missing_ok=True)
         return None
-    tmp = path.with_name(f".{FAILURES}.partial-{os.getpid()}")
-    with open(tmp, "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["file", "task", "learner", "variant", "seed", "reason"])
-        for r in failed:
-            writer.writerow([r["file"], r["task"], r["learner"], r["variant"], r["seed"], r["reason"]])
-    os.replace(tmp, path)
-    return path
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(["file", "task", "learner", "variant", "seed", "reason"])
+    for r in failed:
+        writer.writerow([r["file"], r["task"], r["learner"], r["variant"], r["seed"], r["reason"]])
+    return write_file(path, text.getvalue())
 
 
 def summary(folder: str | os.PathLike) -> str:
