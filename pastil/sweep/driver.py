@@ -165,6 +165,9 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     ------
     pastil.errors.PastilError or ValueError
         Bad grid, another sweep's manifest without ``force``, a busy directory, an unreachable scheduler.
+    pastil.writing.WriteError
+        A file could not be written: the sweep stopped there, every complete run kept, the manifest the last one
+        written, the run that could not be written rescued (the message says where).
     """
     start = time.perf_counter()
     out = Path(out)
