@@ -195,12 +195,15 @@ def test_interrupted_write_leaves_no_file_and_its_unfinished_image_reads_as_part
         read_run(unfinished)
 
 
-def test_existing_output_refused_and_untouched_without_force(tmp_path):
+def test_existing_output_refused_and_untouched_without_force(tmp_path, monkeypatch):
     path = write_run(tmp_path / "run.h5", synthetic_run(seed=0))
     before = path.read_bytes()
-    with pytest.raises(OutputExistsError, match="exists"):
+    monkeypatch.setenv("PASTIL_RESCUE_DIR", str(tmp_path / "rescue"))
+    with pytest.raises(OutputExistsError, match="exists; pass --force to overwrite it; the run is kept in ") as refused:
         write_run(path, synthetic_run(seed=1))
     assert path.read_bytes() == before
+    # the record refused, maybe one another process's file got ahead of, is kept
+    assert read_run(str(refused.value).rpartition("the run is kept in ")[2]).seed == 1
     write_run(path, synthetic_run(seed=1), force=True)
     assert read_run(path).seed == 1
 

@@ -319,6 +319,17 @@ def test_a_sweep_whose_manifest_cannot_be_written_stops_with_its_runs_kept(tmp_p
         assert (out / "runs" / path.name).read_bytes() == path.read_bytes(), path.name
 
 
+def test_a_second_sweep_on_a_busy_folder_is_still_refused_in_one_line(tmp_path, monkeypatch, capsys):
+    _fake_runs(monkeypatch)
+    out = tmp_path / "s"
+    out.mkdir()
+    with open(out / ".sweep.lock", "w") as lock:  # a sweep running there
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        assert _sweep(tmp_path, out) == 1
+    assert one_line(capsys) == f"another sweep is running in {out}; wait for it or use another --out"
+    assert not (out / "runs").exists() or list((out / "runs").iterdir()) == []
+
+
 # ------------------------------------------------------------------------------------------------- studies, figures
 
 @pytest.mark.parametrize("step", ["write", "rename"])
