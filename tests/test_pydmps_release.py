@@ -201,3 +201,15 @@ def test_older_files_pydmps_reads_as_the_hybrid_and_the_thesis_profile_runs_0_2(
         PolicyConfig(forcing="pydmps-0.3")
     with pytest.raises(ValueError, match="pydmps_dt"):
         PolicyConfig(forcing="pydmps-0.2", pydmps_dt=0.0)
+
+
+def test_the_0_2_reference_between_its_grid_samples_is_as_smooth_as_the_euler_steps_at_1_khz():
+    xi = INPUTS["push"]()
+    t_ctrl = np.arange(5200) * 0.001
+
+    def max_acceleration(forcing):
+        ref = _policy(xi, forcing, phase_floor=0.4).rollout(t_ctrl)[:, :3]
+        return np.abs(np.gradient(np.gradient(ref, 0.001, axis=0), 0.001, axis=0)).max()
+
+    # straight lines between the 100 grid states (52 ms apart) would reach 3.1 m/s² at their kinks
+    assert max_acceleration("pydmps-0.2") < 1.5 * max_acceleration("pydmps-hybrid") < 0.3

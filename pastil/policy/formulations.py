@@ -16,8 +16,9 @@ intended update becomes weight increments (Algorithm 1). :class:`pastil.policy.P
 =================  ==============================================================================================
 
 The pydmps releases map their grid to a run's times ``t`` through normalised time: grid sample ``k`` lies at
-``t = k dt tau``, and the reference, the phase and so the features at any ``t`` are linear interpolations of the
-grid's (the rollout continues past ``k = int(1/dt)`` for times beyond the demonstration's end). The increments live
+``t = k dt tau``; the reference at any ``t`` is the cubic spline through the grid's states (so that the feedforward
+sees no kink at every grid sample), the phase and so the features the linear interpolation of the grid's (the
+rollout continues past ``k = int(1/dt)`` for times beyond the demonstration's end). The increments live
 on the fit's grid too: the learner's intended update, given at the 100 Hz learning times, is interpolated to the
 ``int(1/dt)`` grid times and summed raw against the features there, :math:`\Delta w = \sum_k \phi_k \Delta X(t_k)`
 (Algorithm 1), so their size is set by pydmps's ``dt``, not by the log rate.
@@ -30,6 +31,7 @@ import warnings
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from pastil.policy import dmp
 from pastil.policy import pydmps_release as rel
@@ -188,6 +190,15 @@ def _warn_degenerate(release: rel.Release, y0: np.ndarray, goal_given: np.ndarra
                           f"DOFs in proportion to |g - y0| (4.4.5)", category, stacklevel=4)
 
 
+def _spline(index: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """pydmps's states ``y`` (M+1, D), one per step, at fractional steps ``index`` (T,): the not-a-knot cubic
+    spline through them, which passes through every state and is continuous in acceleration. A straight line
+    between states 52 ms apart would put an acceleration spike into the feedforward at every one (3.1 m/s² on
+    Push's demonstration, against 0.12 m/s² for the spline and for the hybrid's Euler steps at 1 kHz); a Hermite
+    cubic with the DMP's own velocities still jumps (0.44 m/s²)."""
+    return CubicSpline(np.arange(y.shape[0], dtype=float), y, axis=0)(index)
+
+
 class PydmpsRelease:
     """A pydmps release (:data:`pastil.policy.pydmps_release.RELEASES`) on its own grid (module docstring)."""
 
@@ -257,7 +268,7 @@ class PydmpsRelease:
         x = self._phase_to(policy, index)
         forcing = x[:, None] * (self._features_of(policy, x) @ policy.w_p) * (policy.goal - policy.y0)
         grid = rel.rollout(forcing, policy.y0, policy.goal, policy.grid_dt, policy.config.alpha_z)
-        return self._at(index, grid)
+        return _spline(index, grid)
 
     def increments(self, policy, t_s, both):
         t = check_time_grid(t_s)
