@@ -208,7 +208,10 @@ def test_the_0_2_reference_between_its_grid_samples_is_as_smooth_as_the_euler_st
     t_ctrl = np.arange(5200) * 0.001
 
     def max_acceleration(forcing):
-        ref = _policy(xi, forcing, phase_floor=0.4).rollout(t_ctrl)[:, :3]
+        t = np.arange(xi.shape[0]) * 0.01
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = Policy.from_demonstration(t, xi, config=PolicyConfig(forcing=forcing)).rollout(t_ctrl)[:, :3]
         return np.abs(np.gradient(np.gradient(ref, 0.001, axis=0), 0.001, axis=0)).max()
 
     # straight lines between the 100 grid states (52 ms apart) would reach 3.1 m/s² at their kinks
