@@ -30,3 +30,11 @@ def reproduction(tmp_path_factory):
     with contextlib.redirect_stdout(printed):
         reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
     return out, printed.getvalue()
+
+
+def pytest_collection_modifyitems(items):
+    """A test of the small reproduction is slow wherever it is (``make test-fast`` leaves it out): the fixture
+    runs the whole smoke reproduction."""
+    for item in items:
+        if "reproduction" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

@@ -225,6 +225,7 @@ def tiny(tmp_path_factory):
     return out, printed.getvalue(), _state(out)
 
 
+@pytest.mark.slow
 def test_tiny_attribution_writes_its_table_and_resumes_without_running(tiny):
     out, printed, (runs, outputs) = tiny
     assert "configuration default: 2 runs (2 done" in printed
@@ -255,6 +256,7 @@ def test_tiny_attribution_writes_its_table_and_resumes_without_running(tiny):
     assert again_outputs == outputs  # the same folders draw the same bytes
 
 
+@pytest.mark.slow
 def test_analysis_alone_reads_the_folders_and_marks_a_flip(tiny, tmp_path, monkeypatch, capsys):
     out = tmp_path / "copy"
     shutil.copytree(tiny[0], out)

@@ -26,6 +26,7 @@ assert all(os.environ[v] == "1" for v in pastil.threads.BLAS_THREAD_VARIABLES) a
 """
 
 
+@pytest.mark.slow
 def test_importing_pastil_and_analysis_changes_no_environment_and_no_backend(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in (*BLAS_THREAD_VARIABLES, "MPLBACKEND")}
     proc = subprocess.run([sys.executable, "-c", CHECK_IMPORTS, str(tmp_path)], capture_output=True, text=True,
@@ -33,6 +34,7 @@ def test_importing_pastil_and_analysis_changes_no_environment_and_no_backend(tmp
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_a_sweep_s_workers_start_with_one_blas_thread_and_the_environment_is_restored(monkeypatch):
     from pastil.sweep.executor import open_backend
 

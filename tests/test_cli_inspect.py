@@ -7,6 +7,7 @@ import sys
 
 import h5py
 import numpy as np
+import pytest
 
 from pastil.cli import main
 from pastil.dataset import write_run
@@ -36,6 +37,7 @@ def test_bad_files_give_one_line_each_and_exit_1_while_good_ones_are_shown(tmp_p
     assert "seed 0" in captured.out
 
 
+@pytest.mark.slow
 def test_no_traceback_from_the_console_command(tmp_path):
     missing = tmp_path / "missing.h5"
     proc = subprocess.run([sys.executable, "-m", "pastil", "inspect", str(missing)], capture_output=True, text=True,

@@ -25,6 +25,10 @@ from pastil.errors import PastilError
 from pastil.sweep import load_grid, run_sweep
 from test_sweep import assert_same_runs
 
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.slow
+
+
 distributed = pytest.importorskip("distributed")
 pytest.importorskip("cryptography")  # distributed.Security.temporary()
 dask = pytest.importorskip("dask")
@@ -39,6 +43,8 @@ set = ["task.duration_s=2.5"]
 """
 N_RUNS = 1
 TIMEOUT_S = 3.0
+#: The refused client's timeout against the real scheduler and worker processes.
+REAL_TIMEOUT_S = 15.0
 #: The client's side of the Dask configuration, unset: the tests see neither the user's files nor their variables
 NO_CLIENT_TLS = {"distributed.comm.tls.ca-file": None, "distributed.comm.tls.client.cert": None,
                  "distributed.comm.tls.client.key": None, "distributed.client.security-loader": None,
@@ -258,8 +264,11 @@ def test_the_docs_recipe_runs_a_real_tls_scheduler_and_worker_on_loopback(refere
                                      env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             started.append(swept)
             start = time.perf_counter()
-            refused = subprocess.run([*sweep, "--scheduler-timeout", str(TIMEOUT_S), "--out", str(tmp_path / "no")],
-                                     env=stranger_env, capture_output=True, text=True, timeout=60)
+            # a real scheduler busy starting its worker beside the sweep answers the handshake late on a loaded
+            # machine: a longer timeout than the in-process test's, so that only the certificate can refuse it
+            refused = subprocess.run([*sweep, "--scheduler-timeout", str(REAL_TIMEOUT_S), "--out",
+                                      str(tmp_path / "no")], env=stranger_env, capture_output=True, text=True,
+                                     timeout=90)
             elapsed = time.perf_counter() - start  # its interpreter's start and imports included, on a busy machine
             swept_out, swept_err = swept.communicate(timeout=180)
         finally:
@@ -270,7 +279,7 @@ def test_the_docs_recipe_runs_a_real_tls_scheduler_and_worker_on_loopback(refere
     lines = refused.stderr.strip().splitlines()
     assert refused.returncode == 1 and len(lines) == 1, refused.stderr[-2000:]
     assert lines[0].startswith("pastil: error: TLS certificate problem with the Dask scheduler at")
-    assert elapsed < TIMEOUT_S + 20.0  # a bounded wait, not a hang (the in-process test times it closely)
+    assert elapsed < REAL_TIMEOUT_S + 20.0  # a bounded wait, not a hang (the in-process test times it closely)
     assert "Register worker addr: tls://127.0.0.1:" in (tmp_path / "cluster.log").read_text()
 
 

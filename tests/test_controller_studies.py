@@ -17,6 +17,7 @@ def arrays(path):
         return {name: f[name][()] for name in f}
 
 
+@pytest.mark.slow
 def test_two_runs_of_a_study_give_bit_identical_arrays(tmp_path):
     first = impulse.run(tmp_path / "a", n_steps=1800)
     second = impulse.run(tmp_path / "b", n_steps=1800)

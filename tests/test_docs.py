@@ -8,6 +8,10 @@ from pathlib import Path
 
 import pytest
 
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.slow
+
+
 pytest.importorskip("myst_nb")
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"

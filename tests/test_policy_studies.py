@@ -14,6 +14,10 @@ from pastil.studies import dmp_increments, rules
 RULE_FIGURES = ["fig_3_3", "fig_3_4", "fig_3_5", "fig_3_6", "fig_3_7", "fig_D_1", "fig_D_2", "fig_D_3"]
 
 
+#: Runs the DMP-increment and rule studies once for the module: the full tier only (`make test`).
+pytestmark = pytest.mark.slow
+
+
 @pytest.fixture(scope="module")
 def outputs(tmp_path_factory):
     out = tmp_path_factory.mktemp("studies")
@@ -21,6 +25,7 @@ def outputs(tmp_path_factory):
     return out, files + [p for path in files for p in study_figures(path, out / "figures")]
 
 
+@pytest.mark.slow
 def test_files_are_stamped_complete_and_figures_written(outputs):
     out, paths = outputs
     for name in ("dmp-increments", "rules"):

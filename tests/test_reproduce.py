@@ -24,6 +24,9 @@ from pastil.dataset import study_name
 from pastil.reproduce import reproduce
 from pastil.writing import remove_stale_partials
 
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.slow
+
 
 def _span(prefix, first, last):
     return {f"{prefix}.{i}" for i in range(first, last + 1)}
@@ -161,6 +164,7 @@ sys.modules["pybullet"] = sys.modules["pybullet_data"] = None
 from pathlib import Path
 from analysis.figures import all_figures, study_figures
 from analysis.tables import write_tables
+
 runs = sorted(Path({str(out)!r}).glob("runs/reuse_*.h5"))
 drawn = all_figures(runs, Path({str(tmp_path)!r})) + write_tables(runs, Path({str(tmp_path)!r}))
 for study in ("scenes", "interaction-forces"):

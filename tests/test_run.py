@@ -95,12 +95,14 @@ def test_unstable_simulation_is_reported_with_its_round_and_no_file_is_written(t
     assert not any(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_command_line_error_prints_no_traceback(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pastil", "run", "walk", "--out", str(tmp_path)],
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, tmp_path):
     from analysis.learning import all_figures, cost_weights
     from pastil.dataset import costs_table
@@ -115,6 +117,7 @@ def test_learning_figures_stack_the_weighted_components_to_the_total(lift_file, 
     assert {"fig_5_5.png", "fig_5_6.pdf", "fig_5_7.png", "fig_5_8.png"} <= written
 
 
+@pytest.mark.slow
 def test_figures_command_draws_setup_and_learning_figures_from_a_folder(lift_file, tmp_path, capsys):
     assert main(["figures", str(lift_file.parent), "--out", str(tmp_path)]) == 0
     written = set(capsys.readouterr().out.split())
@@ -122,6 +125,7 @@ def test_figures_command_draws_setup_and_learning_figures_from_a_folder(lift_fil
         assert str(tmp_path / name) in written
 
 
+@pytest.mark.slow
 def test_figures_are_byte_stable_and_embed_truetype_fonts(lift_file, tmp_path):
     from analysis.figures import all_figures
 
@@ -134,6 +138,7 @@ def test_figures_are_byte_stable_and_embed_truetype_fonts(lift_file, tmp_path):
     assert b"/FontFile2" in pdf and b"CreationDate" not in pdf  # TrueType embedded (fonttype 42), no timestamp
 
 
+@pytest.mark.slow
 def test_a_partial_run_file_is_reported_and_left_out_of_the_figures(lift_file, tmp_path, capsys):
     import shutil
 

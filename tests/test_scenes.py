@@ -2,11 +2,13 @@
 
 import h5py
 import numpy as np
+import pytest
 
 from analysis.figures import study_figures
 from pastil.studies import scenes
 
 
+@pytest.mark.slow
 def test_reuse_view_shows_both_cubes_and_the_file_draws_every_figure(tmp_path):
     path = scenes.run(tmp_path, force=True)
     with h5py.File(path) as f:

@@ -4,8 +4,12 @@ Shortened (fewer rounds, fewer seeds) to stay within a minute; `pastil run` with
 """
 
 import numpy as np
+import pytest
 
 from pastil.run import resolve_config, run_experiment
+
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.slow
 
 
 def _run(task, learner="ha-pastil", seed=0, rounds=5, assignments=()):

@@ -30,6 +30,10 @@ from pastil.sweep import (
 )
 from pastil.sweep.executor import open_backend
 
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.slow
+
+
 GRID_TOML = """
 [[block]]
 tasks = ["push", "lift", "reuse"]

@@ -26,6 +26,7 @@ def checked(request):
     return check_task(request.param, seed=7, duration_s=DURATION_S[request.param])
 
 
+@pytest.mark.slow
 def test_every_registered_task_passes_the_checker(checked):
     assert checked.task.config.duration_s == DURATION_S[checked.task.name]
     assert checked.nc.pose.shape == (int(DURATION_S[checked.task.name] * 100), 6)
@@ -63,6 +64,7 @@ def test_the_task_checker_lists_what_it_finds_before_simulating():
         check_task("push", duration_s=1.0)
 
 
+@pytest.mark.slow
 def test_the_task_checker_finds_a_cost_outside_its_range_in_a_simulated_round():
     with pytest.raises(CheckError) as caught:
         check_task(_Stiff())

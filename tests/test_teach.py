@@ -197,6 +197,7 @@ def test_a_session_logs_the_person_s_force_as_the_oracle_s_and_records_the_teach
     assert main(["inspect", str(taught.path)]) == 0 and "teacher" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_paused_session_has_written_its_rounds_a_redo_replaces_a_correction_and_a_stop_keeps_them(
         tmp_path, camera):
     path = tmp_path / "lift_pastil_default_seed000.h5"

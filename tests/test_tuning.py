@@ -195,6 +195,7 @@ def test_cli_seeds_take_the_sweep_syntax_and_the_profile(monkeypatch, tmp_path):
     assert calls["seeds"] == [1000, 1001, 1002, 1005] and calls["profile"] == "thesis"
 
 
+@pytest.mark.slow
 def test_sensitivity_figure_is_written_from_the_csv_alone(fake, tmp_path):
     from analysis.tuning import sensitivity
 
@@ -206,6 +207,7 @@ def test_sensitivity_figure_is_written_from_the_csv_alone(fake, tmp_path):
     assert all(p.stat().st_size > 1000 for p in paths)
 
 
+@pytest.mark.slow
 def test_the_tune_command_draws_the_figure_beside_the_csv(fake, tmp_path):
     from pastil.cli import main
 

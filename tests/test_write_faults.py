@@ -413,6 +413,7 @@ def test_a_sweep_on_a_full_tmpfs_stops_in_one_line_and_a_rerun_on_a_roomy_copy_i
         assert (roomy / "runs" / path.name).read_bytes() == path.read_bytes(), path.name
 
 
+@pytest.mark.slow
 def test_no_traceback_reaches_the_user_of_a_real_process(tmp_path):
     """The one line is the whole of stderr in a process of its own too (no h5py deallocator tracebacks)."""
     code = ("import errno, sys, pastil.writing as w\n"
