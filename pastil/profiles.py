@@ -94,7 +94,9 @@ def _our_rates(*names: str) -> dict[str, dict[str, float]]:
 #: pydmps-hybrid formulation the thesis profile's rates were tuned with, against the int(1 / 0.01) = 100 of
 #: pydmps 0.2's grid at its default dt. Rates of raw increments (α, β) are mapped by this ratio, so that a mapped
 #: rate gives the increment the tuned one gave, to the quadrature error of the coarser grid.
-RAW_SAMPLES_RATIO = 520 / 100
+LEARNING_SAMPLES = 520
+#: The mapping's ratio, the learning times over pydmps 0.2's samples at dt = 0.01.
+RAW_SAMPLES_RATIO = LEARNING_SAMPLES / 100
 
 
 def mapped_rates(rates: Mapping[str, Mapping[str, float]], ratio: float) -> dict[str, dict[str, float]]:
@@ -123,7 +125,7 @@ SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
 }
 
 #: pydmps's grid at the demonstration's own spacing: int(1 / (1 / 520)) samples (T = 521 at 100 Hz over 5.2 s).
-OWN_GRID_SAMPLES = int(1.0 / (1.0 / 520))
+OWN_GRID_SAMPLES = int(1.0 / (1.0 / LEARNING_SAMPLES))
 
 
 def _around_thesis(name: str, what: str, overrides: Mapping[str, Any],

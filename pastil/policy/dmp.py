@@ -210,7 +210,8 @@ def pydmps_weights(x: np.ndarray, psi: np.ndarray, f_target: np.ndarray, y0: np.
 
 
 @functools.lru_cache(maxsize=16)
-def _euler_filter(step: float, alpha_z: float) -> tuple[np.ndarray, np.ndarray]:
+def euler_filter(step: float, alpha_z: float) -> tuple[np.ndarray, np.ndarray]:
+    """``lfilter`` coefficients of pydmps's semi-implicit Euler step in e = y - g (:func:`pydmps_rollout`)."""
     ah, abh2 = alpha_z * step, alpha_z * alpha_z / 4.0 * step * step
     return np.array([step * step]), np.array([1.0, -(2.0 - ah - abh2), 1.0 - ah])
 
@@ -238,7 +239,7 @@ def pydmps_rollout(
     step : float
         :math:`h`, the sample spacing over the duration.
     """
-    b, a = _euler_filter(float(step), float(alpha_z))
+    b, a = euler_filter(float(step), float(alpha_z))
     e0 = np.asarray(y0, dtype=float) - goal
     e_prev = e0 - step * np.asarray(dy0, dtype=float)
     # lfilter's state for past outputs e_0, e_{-1} and no past inputs (b has no delays); as lfiltic, over DOFs.

@@ -217,7 +217,7 @@ class PydmpsRelease:
         path = rel.resample(xi, dt)
         x = rel.phase(path.shape[0], dt, config.phase_decay, config.phase_floor)
         f_target = rel.forcing_target(path, goal, dt, config.alpha_z, self.release)
-        return rel.weights(x, rel.psi(x, config.n_features, config.phase_decay), f_target, y0, goal, self.release)
+        return rel.weights(x, pydmps_psi(x, config.n_features, config.phase_decay), f_target, y0, goal, self.release)
 
     def fit(self, t_s, xi, config):
         dt = self.grid_dt(config, xi.shape[0])
@@ -251,7 +251,7 @@ class PydmpsRelease:
 
     def _features_of(self, policy, x):
         c = policy.config
-        return rel.normalised(rel.psi(x, c.n_features, c.phase_decay), self.release)
+        return rel.normalised(pydmps_psi(x, c.n_features, c.phase_decay), self.release)
 
     def gate(self, policy, t_s):
         index = self._index(policy, t_s)

@@ -28,6 +28,9 @@ from typing import Callable
 import numpy as np
 from scipy import signal
 
+# the Euler step is the hybrid's (and so is gen_psi, features.pydmps_psi): the releases differ in preparation
+from pastil.policy.dmp import euler_filter
+
 
 def backward_differences(y: np.ndarray, dt: float) -> np.ndarray:
     """pydmps 0.2's derivative along axis 0: ``np.diff / dt`` with a zero row prepended."""
@@ -107,14 +110,6 @@ def phase(n: int, dt: float, phase_decay: float, phase_floor: float) -> np.ndarr
     return _phase(int(n), float(dt), float(phase_decay), float(phase_floor))
 
 
-def psi(x: np.ndarray, n_features: int, phase_decay: float) -> np.ndarray:
-    r"""``gen_psi``: :math:`e^{-h_i (x - c_i)^2}`, :math:`c_i = e^{-a_x i/(n-1)}`, :math:`h_i = n^{1.5}/c_i/a_x`;
-    shape (T, n)."""
-    centres = np.exp(-phase_decay * np.linspace(0.0, 1.0, int(n_features)))
-    widths = n_features**1.5 / centres / phase_decay
-    return np.exp(-widths * (np.asarray(x, dtype=float)[:, None] - centres) ** 2)
-
-
 def normalised(p: np.ndarray, release: Release) -> np.ndarray:
     """``step``'s :math:`\\psi / \\sum\\psi` per row (master: raw where the sum is at most its threshold)."""
     total = p.sum(axis=1, keepdims=True)
@@ -142,12 +137,6 @@ def weights(x: np.ndarray, p: np.ndarray, f_target: np.ndarray, y0: np.ndarray, 
     return np.nan_to_num(w)
 
 
-@functools.lru_cache(maxsize=16)
-def _euler_filter(dt: float, alpha_z: float) -> tuple[np.ndarray, np.ndarray]:
-    ah, abh2 = alpha_z * dt, alpha_z * alpha_z / 4.0 * dt * dt
-    return np.array([dt * dt]), np.array([1.0, -(2.0 - ah - abh2), 1.0 - ah])
-
-
 def rollout(forcing: np.ndarray, y0: np.ndarray, goal: np.ndarray, dt: float, alpha_z: float) -> np.ndarray:
     r"""``step`` repeated from rest at ``y0`` (``reset_state``): the states after 0, 1, ..., M steps, shape (M+1, D).
 
@@ -157,7 +146,7 @@ def rollout(forcing: np.ndarray, y0: np.ndarray, goal: np.ndarray, dt: float, al
     (zero start velocity), run by ``lfilter``. ``forcing`` is (M+1, D); row ``k`` drives the step to sample ``k``
     (row 0 is unused).
     """
-    b, a = _euler_filter(float(dt), float(alpha_z))
+    b, a = euler_filter(float(dt), float(alpha_z))  # the hybrid's filter: the same Euler step
     e0 = np.asarray(y0, dtype=float) - goal
     zi = np.stack([-(a[1] + a[2]) * e0, -a[2] * e0])
     e = signal.lfilter(b, a, forcing[1:], axis=0, zi=zi)[0]
