@@ -20,10 +20,9 @@ import numpy as np
 
 from pastil.errors import UnstableSimulationError
 from pastil.policy import PolicyConfig
-from pastil.run_config import ControllerConfig
 from pastil.sim import panda
 from pastil.sim.command_link import CommandLink
-from pastil.sim.impedance import clamp_torque, impedance_torque, task_model
+from pastil.sim.impedance import ControllerConfig, clamp_torque, impedance_torque, task_model
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
 from pastil.sim.world import RobotState, World
 

@@ -7,8 +7,8 @@ import pybullet as p
 import pytest
 
 from pastil.run import resolve_config
-from pastil.run_config import ControllerConfig
 from pastil.sim.command_link import CommandLink
+from pastil.sim.impedance import ControllerConfig
 from pastil.sim.world import World
 
 G = 9.81

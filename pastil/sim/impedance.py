@@ -72,6 +72,61 @@ class ImpedanceGains:
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
+@dataclass(frozen=True)
+class ControllerConfig(ImpedanceGains):
+    """Everything the controller of an episode depends on: the law's gains (:class:`ImpedanceGains`), how often
+    its model is refreshed, and when an execution counts as unstable. The run file stores it (``controller``).
+
+    Attributes
+    ----------
+    dynamics_every : int
+        Refresh M, Λ, Λ^½ and Nᵀ every this many control steps (J, bias and state are read every step); see
+        docs/reproduction-notes.md for the measured effect.
+    feedforward : bool
+        Use the reference velocity and acceleration (finite differences of ξ) as in eq. 2.1-2.2.
+    max_joint_speed_ratio : float
+        Largest allowed joint speed magnitude as a multiple of the Panda's joint velocity limits.
+    max_saturation_s : float or None
+        Longest allowed continuous time with some joint torque at its limit, s; None for no limit.
+    command_period_steps : int
+        The controller computes a torque every this many physics steps (1: every step, the ideal loop); the
+        thesis's ROS node had a period it does not give (:mod:`pastil.sim.command_link`).
+    max_command_delay_s : float
+        Each command reaches the plant after a delay drawn uniformly from [0, this] s, from the run's seed (0: at
+        once); the thesis gives none.
+
+    The defaults are the task runs': divergence (NaN/inf, or joints at ten times their rated speed, which no
+    physical push produces), not the Panda's rated limits. A teacher dragging the arm up to 0.8 m from a stiff
+    reference (Reuse, after the switch), or jamming the hand against a cube until it twists and slips, or a heavy
+    box pulling a compliant arm to the floor (Lift), exceeds the rated joint speeds and holds the 12 N·m wrist at
+    its limit for seconds: physics that the thesis's experiments contain (the teacher can overpower the robot,
+    Appendix C), resolved by the torque clamp. How close each execution came is stored with it, so an analysis
+    can set its own threshold.
+    """
+
+    dynamics_every: int = 10
+    feedforward: bool = True
+    max_joint_speed_ratio: float = 10.0
+    max_saturation_s: float | None = None
+    command_period_steps: int = 1
+    max_command_delay_s: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        if isinstance(self.command_period_steps, bool) or int(self.command_period_steps) != self.command_period_steps \
+                or self.command_period_steps < 1:
+            raise ValueError(f"command_period_steps must be an integer >= 1, got {self.command_period_steps!r}")
+        if not 0.0 <= self.max_command_delay_s <= 0.1:
+            raise ValueError(f"max_command_delay_s must be in [0, 0.1] s, got {self.max_command_delay_s!r}")
+        if isinstance(self.dynamics_every, bool) or int(self.dynamics_every) != self.dynamics_every \
+                or self.dynamics_every < 1:
+            raise ValueError(f"dynamics_every must be an integer >= 1, got {self.dynamics_every!r}")
+        if not self.max_joint_speed_ratio > 0.0:
+            raise ValueError(f"max_joint_speed_ratio must be > 0, got {self.max_joint_speed_ratio!r}")
+        if self.max_saturation_s is not None and not self.max_saturation_s > 0.0:
+            raise ValueError(f"max_saturation_s must be > 0 s or None, got {self.max_saturation_s!r}")
+
+
 class TaskModel(NamedTuple):
     """Task-space quantities derived from (J, M); refreshed together.
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from pastil.dataset import write_study
-from pastil.run_config import ControllerConfig
+from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 
 SCHEMA_VERSION = 1

@@ -16,8 +16,8 @@ import numpy as np
 from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.errors import UnstableSimulationError
-from pastil.run_config import ControllerConfig
 from pastil.sim import panda
+from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import start_world
 
 SCHEMA_VERSION = 1
