@@ -34,11 +34,11 @@ from analysis import claims as claimsmod
 from analysis import style
 from analysis.learning import LEARNER_ORDER
 from analysis.tables import final_costs, markdown
+from pastil._util.writing import write_file
 from pastil.attribution import CONFIGURATIONS, parse_configurations, with_bases
 from pastil.errors import PastilError
 from pastil.sweep import manifest as mf
 from pastil.tasks import TASKS
-from pastil.writing import write_file
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
            "claims_table", "evidence_table", "stability_table", "explanation_table", "robustness_table",

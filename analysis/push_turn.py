@@ -18,8 +18,8 @@ import numpy as np
 import pandas as pd
 
 from analysis import style
+from pastil._util.writing import write_file
 from pastil.dataset import read_run, run_identity
-from pastil.writing import write_file
 
 #: The learners whose rules read segments (the baselines have none worth splitting).
 LEARNERS = ("ha-pastil", "pastil")

@@ -9,7 +9,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import seaborn as sns
 
-from pastil.writing import write_file
+from pastil._util.writing import write_file
 
 #: Names of the six Cartesian DOFs, in the order of every (T, 6) array.
 DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")
@@ -29,7 +29,7 @@ def save(fig: "plt.Figure", out_dir: Path, name: str) -> list[Path]:
         for path, options in zip(paths, ({"dpi": 150, "metadata": {"Software": None}},
                                          {"metadata": {"CreationDate": None, "ModDate": None, "Producer": None,
                                                        "Creator": None}})):
-            drawn = io.BytesIO()  # drawn in memory, written by the one writer of every file (pastil.writing)
+            drawn = io.BytesIO()  # drawn in memory, written by the one writer of every file (pastil._util.writing)
             fig.savefig(drawn, format=path.suffix[1:], **options)
             write_file(path, drawn.getvalue())
     finally:

@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from pastil._util.writing import write_file
 from pastil.dataset import check_one_configuration, costs_table
-from pastil.writing import write_file
 
 REFERENCE = "ha-pastil"
 #: (task, cost component) -> table name: Table 5.3 is the Reuse task's final objective.

@@ -9,7 +9,7 @@ Layers, from the ground up (each imports only from layers below it):
 - ``pastil.studies``: the appendix studies; ``pastil.bench``: the benchmark; ``pastil.cli``: the command line.
 
 Importing pastil changes nothing around it: no environment variable, no matplotlib backend, no warning filter
-(the command line sets those for its own process; see :mod:`pastil.threads`).
+(the command line sets those for its own process; see :mod:`pastil._util.threads`).
 """
 
 __version__ = "0.1.0"

@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 
 from pastil import __version__
+from pastil._util.threads import limit_blas_threads
 from pastil.errors import PastilError, one_line_warnings
-from pastil.threads import limit_blas_threads
 
 DEFAULT_OUT = Path("data")
 
@@ -109,7 +109,7 @@ class _Progress:
         self.label, self.bar = label, None
 
     def __call__(self, stage: str, round_index: int, rounds: int) -> None:
-        from pastil.progress import bar
+        from pastil._util.progress import bar
 
         if self.bar is None:
             self.bar = bar(2 * rounds + 1, self.label, "execution")
@@ -212,7 +212,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from pastil.progress import bar
+    from pastil._util.progress import bar
     from pastil.tuning import CANDIDATES, TUNING_SEEDS, best, tune
 
     learners = list(CANDIDATES) if args.learners == "all" else args.learners.split(",")

@@ -100,7 +100,7 @@ def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
-    pastil.writing.WriteError
+    pastil._util.writing.WriteError
         The file cannot be written (a full disk, a read-only folder, ...); the run is then kept in a rescue folder
         if one has room, and the message says where.
     """
@@ -421,7 +421,7 @@ def write_study(path: str | os.PathLike, config: Mapping[str, Any],
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
-    pastil.writing.WriteError
+    pastil._util.writing.WriteError
         The file cannot be written; the study is then kept in a rescue folder if one has room, as a run is.
     """
     path = Path(path)

@@ -15,8 +15,8 @@ import h5py
 import numpy as np
 
 from pastil import __version__
+from pastil._util.writing import write_file
 from pastil.errors import DataFileError, PastilError
-from pastil.writing import write_file
 
 #: Identifies a file as written by pastil; readers refuse files without it.
 FORMAT_NAME = "pastil"
@@ -88,10 +88,10 @@ def ensure_writable(folder: str | os.PathLike) -> Path:
 @contextlib.contextmanager
 def atomic_h5(path: str | os.PathLike, *, force: bool = False, result: str | None = None) -> Iterator[h5py.File]:
     """Build an HDF5 file in memory; mark it complete and write it to ``path`` on success
-    (:func:`pastil.writing.write_file`).
+    (:func:`pastil._util.writing.write_file`).
 
     HDF5 never writes to a disk: the file is made by its in-memory ("core") driver and its bytes are written by
-    plain Python I/O, so a failing write is one :class:`pastil.writing.WriteError` and never leaves the HDF5
+    plain Python I/O, so a failing write is one :class:`pastil._util.writing.WriteError` and never leaves the HDF5
     library half-way through a write (it crashed the process on a full disk). An exception inside the block writes
     nothing, so no file at ``path`` ever looks complete without being so. An existing ``path`` is refused unless
     ``force``. ``result`` is what the file holds (``"the run"``), rescued elsewhere if it cannot be written (or

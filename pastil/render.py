@@ -32,6 +32,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from pastil import config as cfgmod
+from pastil._util.writing import WriteError, write_file
 from pastil.dataset import JOINTS_SINCE_VERSION, read_run, read_schema_version, read_task
 from pastil.errors import DataFileError, MissingDependencyError
 from pastil.policy import PolicyConfig
@@ -39,7 +40,6 @@ from pastil.provenance import ensure_writable
 from pastil.sim.world import Camera, World
 from pastil.tasks.base import Task
 from pastil.views import FORCE_RGB, PATH_RGB, REFERENCE_RGB, SOFT_RGB, STIFF_RGB, force_tips, stiffness_axes, task_view
-from pastil.writing import WriteError, write_file
 
 __all__ = ["EXECUTIONS", "FRAME_PERIOD_S", "Replay", "read_replay", "frames", "render", "default_output"]
 

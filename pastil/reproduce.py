@@ -48,7 +48,7 @@ def _study_with_figures(name: str, out_dir: Path, *, force: bool = False) -> lis
 
 def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
     """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
-    from pastil.writing import remove_stale_partials
+    from pastil._util.writing import remove_stale_partials
 
     remove_stale_partials(folder)
     todo = {name: (_study_with_figures, (name, folder), {"force": True}) for name in STUDIES

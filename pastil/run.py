@@ -218,5 +218,5 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
             if viewer is None or not viewer.window.was_closed():
                 raise
             raise PastilError(f"the window was closed before the run's end; nothing written to {path}") from None
-    # a file that cannot be written is kept in a rescue folder, which the error names (pastil.writing)
+    # a file that cannot be written is kept in a rescue folder, which the error names (pastil._util.writing)
     return write_run(path, record, force=force), record

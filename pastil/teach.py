@@ -426,7 +426,7 @@ class TeachingSession:
     def save(self, make_record: Callable[[], RunRecord]) -> None:
         """Write the record that ``make_record`` makes, as taught by a person, to the run file; Ctrl-C waits until
         it is written, so that the file always holds the last record made. A file that cannot be written ends the
-        session with :class:`pastil.writing.WriteError`, the record kept in the rescue folder it names."""
+        session with :class:`pastil._util.writing.WriteError`, the record kept in the rescue folder it names."""
         with _interrupts_deferred():
             record = as_taught(make_record(), self.teacher.config)
             write_run(self.path, record, force=True)

@@ -42,9 +42,9 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 import pandas as pd
 
+from pastil._util.writing import write_file
 from pastil.errors import UnstableSimulationError
 from pastil.profiles import check_profile
-from pastil.writing import write_file
 
 __all__ = ["ALPHAS", "BETAS", "NONE_THRESHOLD_M", "SHARED", "CANDIDATES", "PYDMPS_CANDIDATES",
            "candidates", "TUNING_SEEDS",

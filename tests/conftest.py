@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from pastil.threads import limit_blas_threads
+from pastil._util.threads import limit_blas_threads
 
 # The test session is pastil's own process, like the command line: one BLAS thread (set before numpy loads) and
 # figures drawn into files only, for the tests and the sweep workers they start (the docs build, a user's program,

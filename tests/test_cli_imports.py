@@ -10,8 +10,8 @@ import types
 
 import pytest
 
+from pastil._util.threads import BLAS_THREAD_VARIABLES, one_blas_thread_for_children
 from pastil.cli import main
-from pastil.threads import BLAS_THREAD_VARIABLES, one_blas_thread_for_children
 
 CHECK_IMPORTS = """
 import os, sys
@@ -22,7 +22,8 @@ import matplotlib
 assert matplotlib.rcParams._get_backend_or_none() is None, matplotlib.rcParams["backend"]  # still the user's choice
 import pastil.cli
 pastil.cli.main(["inspect", "--json", sys.argv[1]])  # the command line sets up its own process
-assert all(os.environ[v] == "1" for v in pastil.threads.BLAS_THREAD_VARIABLES) and os.environ["MPLBACKEND"] == "Agg"
+from pastil._util.threads import BLAS_THREAD_VARIABLES
+assert all(os.environ[v] == "1" for v in BLAS_THREAD_VARIABLES) and os.environ["MPLBACKEND"] == "Agg"
 """
 
 

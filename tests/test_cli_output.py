@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+import pastil._util.writing
 import pastil.run
-import pastil.writing
 from pastil.cli import main
 from pastil.dataset import read_run
 from test_dataset import synthetic_run
@@ -60,14 +60,14 @@ def test_a_write_error_after_the_run_keeps_it_under_another_name(tmp_path, monke
     record = synthetic_run()
     monkeypatch.setattr(pastil.run, "run_experiment", lambda *a, **k: record)
     out, rescue = tmp_path / "runs", tmp_path / "rescue"
-    real_replace = pastil.writing._replace
+    real_replace = pastil._util.writing._replace
 
     def disk_full_in_out(path, data):
         if path.parent == out:
             raise OSError(errno.ENOSPC, "No space left on device")
         return real_replace(path, data)
 
-    monkeypatch.setattr(pastil.writing, "_replace", disk_full_in_out)
+    monkeypatch.setattr(pastil._util.writing, "_replace", disk_full_in_out)
     monkeypatch.setenv("PASTIL_RESCUE_DIR", str(rescue))
     assert main(["run", "push", "--out", str(out)]) == 1
     err = capsys.readouterr().err

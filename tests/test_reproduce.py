@@ -19,10 +19,10 @@ from scipy import stats
 
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
 from conftest import SMOKE_ROUNDS
+from pastil._util.writing import remove_stale_partials
 from pastil.cli import main
 from pastil.dataset import study_name
 from pastil.reproduce import reproduce
-from pastil.writing import remove_stale_partials
 
 #: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
 pytestmark = pytest.mark.slow

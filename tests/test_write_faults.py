@@ -1,5 +1,5 @@
 """A failing write never crashes pastil and never loses a result (issue 26): every file goes through one writer
-(:mod:`pastil.writing`), whose failure at any step (the temporary file, its bytes, fsync, the rename) is one line
+(:mod:`pastil._util.writing`), whose failure at any step (the temporary file, its bytes, fsync, the rename) is one line
 naming the file, the cause and what is kept, with a non-zero exit; a run, a study or a taught run that cannot be
 written is in the rescue folder the line names, byte for byte the file an ordinary write makes; a sweep stops with
 every complete run kept and a consistent manifest, and a rerun resumes. The faults are injected into the writer
@@ -23,17 +23,17 @@ from pathlib import Path
 import h5py
 import pytest
 
+import pastil._util.writing as writing
 import pastil.dataset
 import pastil.provenance
 import pastil.run
 import pastil.sweep.driver
 import pastil.sweep.executor
-import pastil.writing as writing
+from pastil._util.writing import WriteError
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
 from pastil.run import run_file_name
 from pastil.sweep.executor import Backend, Outcome
-from pastil.writing import WriteError
 from test_dataset import synthetic_run
 
 STEPS = ("open", "write", "fsync", "rename")
@@ -416,7 +416,7 @@ def test_a_sweep_on_a_full_tmpfs_stops_in_one_line_and_a_rerun_on_a_roomy_copy_i
 @pytest.mark.slow
 def test_no_traceback_reaches_the_user_of_a_real_process(tmp_path):
     """The one line is the whole of stderr in a process of its own too (no h5py deallocator tracebacks)."""
-    code = ("import errno, sys, pastil.writing as w\n"
+    code = ("import errno, sys, pastil._util.writing as w\n"
             "real = w._replace\n"
             "def full(path, data):\n"
             "    raise OSError(errno.ENOSPC, 'No space left on device')\n"

@@ -17,7 +17,7 @@ import pandas as pd
 from scipy import stats
 
 from analysis.claims.evidence import Evidence, NotComputable
-from pastil.writing import write_file
+from pastil._util.writing import write_file
 
 __all__ = ["SUPPORTED", "NOT_SUPPORTED", "NOT_COMPUTABLE", "ALPHA", "GROUPS", "Claim", "Verdict", "CLAIMS", "register",
            "evaluate", "report", "table", "write_scorecard", "welch_p"]

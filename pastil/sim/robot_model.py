@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pastil.writing import write_file
+from pastil._util.writing import write_file
 
 #: The URDF every model starts from, relative to pybullet_data.
 BUNDLED_URDF = os.path.join("franka_panda", "panda.urdf")

@@ -23,12 +23,12 @@ from typing import Callable, Iterator
 
 import h5py
 
+from pastil._util.writing import WriteError, remove_stale_partials
 from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError
 from pastil.sweep import manifest as mf
 from pastil.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
 from pastil.sweep.grid import Grid, RunSpec, resolve_runs
-from pastil.writing import WriteError, remove_stale_partials
 
 __all__ = ["Summary", "Progress", "run_sweep", "RUNS"]
 
@@ -74,11 +74,11 @@ def _duration(seconds: float) -> str:
 
 
 class Progress:
-    """A progress bar over a sweep's runs (:func:`pastil.progress.bar`), advanced by their executions, so that its
+    """A progress bar over a sweep's runs (:func:`pastil._util.progress.bar`), advanced by their executions, so that its
     time left weighs a Reuse run (31 executions) more than a Push run (21)."""
 
     def __init__(self, total_executions: int, n_runs: int):
-        from pastil.progress import bar
+        from pastil._util.progress import bar
 
         self.n_runs, self.done_runs, self.failed = n_runs, 0, 0
         self.bar = bar(total_executions, f"{n_runs} runs", "execution")
@@ -165,7 +165,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     ------
     pastil.errors.PastilError or ValueError
         Bad grid, another sweep's manifest without ``force``, a busy directory, an unreachable scheduler.
-    pastil.writing.WriteError
+    pastil._util.writing.WriteError
         A file could not be written: the sweep stopped there, every complete run kept, the manifest the last one
         written, the run that could not be written rescued (the message says where).
     """

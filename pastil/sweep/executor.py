@@ -20,9 +20,9 @@ import time
 from dataclasses import dataclass
 from typing import Any, Iterator
 
+from pastil._util.threads import one_blas_thread_for_children
 from pastil.errors import PastilError, one_line_warnings
 from pastil.sweep.grid import RunSpec
-from pastil.threads import one_blas_thread_for_children
 
 __all__ = ["Outcome", "Backend", "run_one", "open_backend", "INSTALL_HINT"]
 

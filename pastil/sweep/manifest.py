@@ -1,9 +1,9 @@
 """The manifest of a sweep directory (``DIR/manifest.json``) and its failures file (``DIR/failures.csv``).
 
 The manifest holds the grid, one entry per resolved run (file, identity, config hash, status and what it cost),
-the pastil version, and the creation and update times. It is rewritten atomically (:func:`pastil.writing.write_file`)
-each time a run finishes, so it is always a whole JSON document; the run files stay the truth about completeness
-(a rerun re-checks them), the manifest is their index.
+the pastil version, and the creation and update times. It is rewritten atomically
+(:func:`pastil._util.writing.write_file`) each time a run finishes, so it is always a whole JSON document; the run
+files stay the truth about completeness (a rerun re-checks them), the manifest is their index.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from pastil import __version__
+from pastil._util.writing import write_file
 from pastil.errors import PastilError
-from pastil.writing import write_file
 
 __all__ = ["MANIFEST", "FAILURES", "KIND", "SCHEMA_VERSION", "grid_hash", "new", "load", "save",
            "write_failures", "summary", "summary_data"]
@@ -73,7 +73,7 @@ def load(folder: str | os.PathLike) -> dict[str, Any] | None:
 
 
 def save(folder: str | os.PathLike, manifest: dict[str, Any]) -> Path:
-    """Write the manifest atomically (:func:`pastil.writing.write_file`) with ``updated_utc`` set to now."""
+    """Write the manifest atomically (:func:`pastil._util.writing.write_file`) with ``updated_utc`` set to now."""
     path = Path(folder) / MANIFEST
     manifest["updated_utc"] = now()
     return write_file(path, json.dumps(manifest, indent=1))
