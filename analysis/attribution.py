@@ -294,7 +294,7 @@ def robustness_table(table: pd.DataFrame, stability: Mapping[str, Stability] | N
     "holds at none", or "holds at some: where it holds", with the values that could not be decided named) and
     ``values`` (how many were decided). None when the table has no silence configuration beside the thesis.
     """
-    from pastil.profiles import FACTORS
+    from pastil.config.profiles import FACTORS
 
     swept = [c for c in table.columns if c in CONFIGURATIONS and CONFIGURATIONS[c].base == "thesis"
              and FACTORS[CONFIGURATIONS[c].factor].silence]

@@ -1,9 +1,9 @@
 """The attribution: which departure from the thesis changes which of its claims, one factor at a time.
 
-Every factor of :data:`pastil.profiles.FACTORS` is switched alone, from both profiles: ``default+<factor>`` is our
-profile with that one factor on the thesis's side, ``thesis-<factor>`` the thesis profile with that one factor back
-on ours. An alternative (a factor that is not a departure, e.g. ``translations-only``) is switched on from either
-profile: ``default+<factor>`` and ``thesis+<factor>``. With the two profiles themselves that makes
+Every factor of :data:`pastil.config.profiles.FACTORS` is switched alone, from both profiles: ``default+<factor>``
+is our profile with that one factor on the thesis's side, ``thesis-<factor>`` the thesis profile with that one
+factor back on ours. An alternative (a factor that is not a departure, e.g. ``translations-only``) is switched on
+from either profile: ``default+<factor>`` and ``thesis+<factor>``. With the two profiles themselves that makes
 2 + 2 × (number of factors) configurations.
 
 Each configuration is one sweep folder ``OUT/<configuration>/`` (:func:`pastil.sweep.run_sweep`: resumable,
@@ -23,13 +23,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
+from pastil.config.profiles import FACTORS, factor_overrides
+from pastil.config.variants import VARIANTS
 from pastil.learning import LEARNERS
-from pastil.profiles import FACTORS, factor_overrides
 from pastil.sweep import Block, Grid, parse_seeds, run_sweep
 from pastil.sweep.driver import Progress, Summary
 from pastil.sweep.grid import parse_names
 from pastil.tasks import TASKS
-from pastil.variants import VARIANTS
 
 __all__ = ["Configuration", "CONFIGURATIONS", "DEFAULT_SEEDS", "assignments", "parse_configurations",
            "with_bases", "configuration_grid", "run_attribution"]
@@ -51,7 +51,7 @@ class Configuration:
         ``default``, ``thesis``, ``default+<factor>``, ``thesis-<factor>`` (a departure switched back to ours) or
         ``thesis+<factor>`` (an alternative switched on).
     profile : str
-        The profile it starts from (:data:`pastil.profiles.PROFILES`), which its runs are resolved under.
+        The profile it starts from (:data:`pastil.config.profiles.PROFILES`), which its runs are resolved under.
     factor : str or None
         The factor switched away from the profile's side; None for a profile itself.
     """

@@ -314,8 +314,8 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
         over 1 mm); the commanded torques stay within the Panda's limits; the events are time-ordered within the
         episode; the tracked bodies' positions are finite, one per logged sample.
     """
+    from pastil.config.run_config import RunConfig, check_log_rate
     from pastil.run import execute_task  # the simulator, imported only when a task is checked
-    from pastil.run_config import RunConfig, check_log_rate
     from pastil.sim import panda
 
     report = _Report(_subject("task", task))

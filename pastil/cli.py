@@ -167,7 +167,7 @@ def _cmd_teach(args: argparse.Namespace) -> int:
 
 def _cmd_config(args: argparse.Namespace) -> int:
     from pastil.config import to_toml
-    from pastil.run_config import resolve_config
+    from pastil.config.run_config import resolve_config
 
     cfg = resolve_config(args.task, args.learner, args.variant, profile=args.profile, toml_path=args.config,
                          assignments=args.set, rounds=args.rounds)
@@ -318,11 +318,11 @@ def _out_help(what: str, default: Path) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from pastil.config.profiles import PROFILES
+    from pastil.config.variants import VARIANTS
     from pastil.learning import LEARNERS
-    from pastil.profiles import PROFILES
     from pastil.studies import STUDIES
     from pastil.tasks import TASKS
-    from pastil.variants import VARIANTS
 
     parser = argparse.ArgumentParser(
         prog="pastil", formatter_class=_Help,

@@ -725,7 +725,7 @@ def changed_settings(run: RunRecord, profile: str = "default") -> dict[str, Any]
 
 @functools.lru_cache(maxsize=None)
 def _resolved_defaults(task: str, learner: str, variant: str, profile: str) -> tuple[tuple[str, Any], ...]:
-    from pastil.run_config import resolve_config  # imports this module's readers' users: pastil.tasks, learners
+    from pastil.config.run_config import resolve_config  # imports this module's readers' users: pastil.tasks, learners
 
     return tuple(_flat(cfgmod.to_dict(resolve_config(task, learner, variant, profile=profile))).items())
 

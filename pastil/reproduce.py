@@ -1,7 +1,7 @@
 """``pastil reproduce``: the README's main job.
 
 The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), then,
-under each profile (ours and the thesis's by default; :mod:`pastil.profiles`), a sweep preset
+under each profile (ours and the thesis's by default; :mod:`pastil.config.profiles`), a sweep preset
 (:data:`pastil.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
 grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
@@ -96,7 +96,7 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     ``rounds`` replaces every run's number of correction rounds (a smoke reproduction: every figure and table,
     from shorter learning).
     """
-    from pastil.profiles import check_profile
+    from pastil.config.profiles import check_profile
     from pastil.sweep import PRESETS
 
     names = tuple(p.strip() for p in profiles.split(",")) if isinstance(profiles, str) else tuple(profiles)

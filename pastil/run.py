@@ -21,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from pastil import config as cfgmod
+from pastil.config.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.dataset import write_run
 from pastil.episode import EpisodeRecord, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
@@ -28,7 +29,6 @@ from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
 from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
-from pastil.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher

@@ -49,12 +49,12 @@ from typing import Callable, Mapping, Protocol, Sequence
 import numpy as np
 
 from pastil import config as cfgmod
+from pastil.config.run_config import RunConfig, resolve_config
 from pastil.dataset import read_run, same_config, write_run
 from pastil.errors import PastilError, UnstableSimulationError
 from pastil.learning import make_learner
 from pastil.records import RunRecord
 from pastil.run import check_output, check_seed, run_experiment, run_file_name
-from pastil.run_config import RunConfig, resolve_config
 from pastil.sim.world import Camera, GuiWindow, SimulatorError, p, require_display
 from pastil.tasks.oracles import PDGains, pd_force
 from pastil.teachers import HUMAN, RoundView

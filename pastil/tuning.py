@@ -43,8 +43,8 @@ import numpy as np
 import pandas as pd
 
 from pastil._util.writing import write_file
+from pastil.config.profiles import check_profile
 from pastil.errors import UnstableSimulationError
-from pastil.profiles import check_profile
 
 __all__ = ["ALPHAS", "BETAS", "NONE_THRESHOLD_M", "SHARED", "CANDIDATES", "PYDMPS_CANDIDATES",
            "candidates", "TUNING_SEEDS",
@@ -87,10 +87,10 @@ PYDMPS_CANDIDATES = _grids((25.0, 50.0, 100.0, 200.0, 400.0), (25.0, 75.0, 225.0
 def candidates(profile: str = "default") -> dict[str, list[dict[str, float]]]:
     """The candidate grids for the DMP forcing of ``profile``: :data:`CANDIDATES` for averaged increments,
     :data:`PYDMPS_CANDIDATES` for the hybrid's raw ones, and those mapped to pydmps 0.2's grid
-    (:data:`pastil.profiles.RAW_SAMPLES_RATIO`) for the releases."""
+    (:data:`pastil.config.profiles.RAW_SAMPLES_RATIO`) for the releases."""
+    from pastil.config.profiles import RAW_SAMPLES_RATIO, mapped_rates, profile_overrides
     from pastil.policy import PolicyConfig
     from pastil.policy.formulations import FORMULATIONS, canonical_name
-    from pastil.profiles import RAW_SAMPLES_RATIO, mapped_rates, profile_overrides
 
     forcing = canonical_name(profile_overrides(profile, "push", "pastil").get("policy.forcing", PolicyConfig.forcing))
     if not FORMULATIONS[forcing].raw_increments:
@@ -129,8 +129,8 @@ class Job:
 
 def score_run(job: Job) -> dict:
     """Run ``job`` and return its row: identity, settings, round-0, final and relative cost, failure."""
+    from pastil.config.run_config import resolve_config
     from pastil.run import run_experiment
-    from pastil.run_config import resolve_config
 
     row = job.row()
     cfg = resolve_config(job.task, job.learner, profile=job.profile, rounds=job.rounds,

@@ -18,12 +18,12 @@ from pastil import attribution
 from pastil import config as cfgmod
 from pastil.attribution import CONFIGURATIONS, assignments, configuration_grid, parse_configurations, with_bases
 from pastil.cli import main
+from pastil.config.profiles import FACTORS
+from pastil.config.variants import VARIANTS
 from pastil.learning import LEARNERS
-from pastil.profiles import FACTORS
 from pastil.run import resolve_config
 from pastil.sweep.driver import Summary
 from pastil.tasks import TASKS
-from pastil.variants import VARIANTS
 from test_claims import finals
 
 

@@ -184,7 +184,7 @@ def test_keys_lists_every_setting():
 def test_a_control_rate_changed_alone_warns_that_learning_changes_rate_and_says_how_to_keep_100_hz():
     import warnings
 
-    from pastil.run_config import LogRateWarning, RunConfig, check_log_rate
+    from pastil.config.run_config import LogRateWarning, RunConfig, check_log_rate
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the default and a matched pair say nothing

@@ -7,8 +7,8 @@ import pytest
 
 from pastil import config as cfgmod
 from pastil.cli import main
+from pastil.config.profiles import FACTORS, factor_overrides, profile_overrides
 from pastil.dataset import changed_settings, read_run, summary
-from pastil.profiles import FACTORS, factor_overrides, profile_overrides
 from pastil.run import RunConfig, resolve_config, run_file_name
 
 SHORT = ["--set", "task.duration_s=1.0", "--rounds", "1"]

@@ -307,8 +307,8 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):
 
 def test_a_file_written_before_a_setting_existed_counts_as_made_with_its_default():
     from pastil import config as cfgmod
+    from pastil.config.run_config import resolve_config
     from pastil.dataset import same_config
-    from pastil.run_config import resolve_config
 
     def stored(**assign):
         cfg = resolve_config("push", "pastil", assignments=[f"{k}={v}" for k, v in assign.items()])

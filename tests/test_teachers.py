@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
+from pastil.config.run_config import resolve_config
 from pastil.run import run_experiment
-from pastil.run_config import resolve_config
 from pastil.tasks import make_task
 from pastil.teachers import TEACHERS, OracleTeacher, RoundView, make_teacher
 

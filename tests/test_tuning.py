@@ -138,8 +138,8 @@ def test_a_failure_of_one_rule_learner_rules_the_shared_candidate_out(fake):
 
 
 def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatch, tmp_path):
+    import pastil.config.run_config
     import pastil.run
-    import pastil.run_config
 
     seen = []
 
@@ -152,7 +152,7 @@ def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatc
         cost = lambda total: SimpleNamespace(cost={"total": total})  # noqa: E731
         return SimpleNamespace(rounds=[cost(2.0)], final=cost(0.5))
 
-    monkeypatch.setattr(pastil.run_config, "resolve_config", resolve_config)
+    monkeypatch.setattr(pastil.config.run_config, "resolve_config", resolve_config)
     monkeypatch.setattr(pastil.run, "run_experiment", run_experiment)
     table = tune(["pastil", "mean-var"], ["push"], [1000], profile="thesis", assignments=["task.duration_s=2.5"],
                  rounds=1, out=tmp_path)
@@ -229,7 +229,7 @@ def test_the_sensitivity_figure_skips_a_table_without_rule_learners(tmp_path, ca
 
 
 def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments():
-    from pastil.profiles import THESIS_RATES
+    from pastil.config.profiles import THESIS_RATES
     from pastil.tuning import PYDMPS_CANDIDATES, candidates
 
     assert candidates("default") is CANDIDATES

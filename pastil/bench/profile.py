@@ -63,9 +63,9 @@ def _timed_pybullet(spent: dict[str, list[float]]):
 def push_demonstration():
     """A Push execution of the demonstration with the oracle, as a run's round 0 makes it, ready to run:
     ``(cfg, execute)``, ``execute()`` running it in a fresh world and returning its record."""
+    from pastil.config.run_config import check_log_rate, resolve_config
     from pastil.policy import Policy
     from pastil.run import execute_task
-    from pastil.run_config import check_log_rate, resolve_config
     from pastil.tasks import make_task
 
     cfg = resolve_config("push", "ha-pastil")

@@ -8,8 +8,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from pastil.config.run_config import resolve_config
 from pastil.run import run_experiment, run_to_file
-from pastil.run_config import resolve_config
 from pastil.sim.world import World
 from pastil.tasks import make_task
 

@@ -2,8 +2,8 @@
 
 A grid is a tuple of :class:`Block` (the thesis grid needs three: Push and Lift with 20 seeds, Reuse with 10, the
 5.3.3 ablations on Reuse). Resolving a grid gives one :class:`RunSpec` per run, carrying its fully resolved
-:class:`pastil.run_config.RunConfig`, so a worker needs nothing but the spec and the spec's key names exactly what the
-run computes.
+:class:`pastil.config.run_config.RunConfig`, so a worker needs nothing but the spec and the spec's key names
+exactly what the run computes.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
 from pastil import config as cfgmod
+from pastil.config.profiles import check_profile
+from pastil.config.variants import VARIANTS
 from pastil.learning import LEARNERS
-from pastil.profiles import check_profile
 from pastil.tasks import TASKS
-from pastil.variants import VARIANTS
 
 __all__ = ["Block", "Grid", "RunSpec", "PRESETS", "parse_seeds", "parse_names", "load_grid", "resolve_runs"]
 
@@ -89,7 +89,7 @@ class Block:
     assignments : tuple of str
         ``key=value`` overrides of the run configuration, as ``--set``.
     profile : str
-        The profile its runs are resolved under (:data:`pastil.profiles.PROFILES`).
+        The profile its runs are resolved under (:data:`pastil.config.profiles.PROFILES`).
     """
 
     tasks: tuple[str, ...]
@@ -230,7 +230,7 @@ class RunSpec:
     learner: str
     variant: str
     seed: int
-    cfg: Any  # pastil.run_config.RunConfig
+    cfg: Any  # pastil.config.run_config.RunConfig
     config_hash: str
 
     @property
@@ -266,10 +266,10 @@ def resolve_runs(grid: Grid) -> list[RunSpec]:
     Raises
     ------
     ValueError
-        A bad override (named by :func:`pastil.run_config.resolve_config`), or two blocks giving the same
+        A bad override (named by :func:`pastil.config.run_config.resolve_config`), or two blocks giving the same
         (task, learner, variant, seed) different configurations (they would share one file).
     """
-    from pastil.run_config import resolve_config
+    from pastil.config.run_config import resolve_config
 
     runs: dict[str, RunSpec] = {}
     for block in grid.blocks:

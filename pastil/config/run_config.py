@@ -12,13 +12,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pastil import config as cfgmod
+from pastil.config.profiles import check_profile, profile_overrides
+from pastil.config.variants import DEFAULT_ROUNDS, VARIANTS
 from pastil.learning import learner_config
 from pastil.policy import PolicyConfig
-from pastil.profiles import check_profile, profile_overrides
 from pastil.sim.impedance import ControllerConfig
 from pastil.tasks import TASKS
 from pastil.teachers import HUMAN, TEACHERS
-from pastil.variants import DEFAULT_ROUNDS, VARIANTS
 
 __all__ = ["RunConfig", "resolve_config"]
 
@@ -43,8 +43,8 @@ class RunConfig:
         Who corrects each round's second execution (:data:`pastil.teachers.TEACHERS`): the task's ``oracle`` by
         default.
     profile : str
-        The profile the configuration was resolved under (:data:`pastil.profiles.PROFILES`): a label, stored in the
-        file; the settings themselves are the other fields.
+        The profile the configuration was resolved under (:data:`pastil.config.profiles.PROFILES`): a label,
+        stored in the file; the settings themselves are the other fields.
     rounds : int
         Correction rounds (10 for Push and Lift, 15 for Reuse by default).
     control_dt_s : float
