@@ -1,6 +1,6 @@
 """The attribution's table: the thesis's claims × configurations, and which factor flips which claim.
 
-Read from the folders of :func:`pastil.attribution.run_attribution` alone (no simulation): each configuration's
+Read from the folders of :func:`pastil.experiments.attribution.run_attribution` alone (no simulation): each configuration's
 runs are the complete run files its sweep manifest lists, plus, for a one-factor configuration, the runs of the
 (task, learner) cells its factor leaves unchanged, read from its base profile's folder (they would be bit-identical).
 Every configuration's runs go through :func:`analysis.claims.evaluate` (the scorecard's claims on run files).
@@ -35,9 +35,9 @@ from analysis import style
 from analysis.learning import LEARNER_ORDER
 from analysis.tables import final_costs, markdown
 from pastil._util.writing import write_file
-from pastil.attribution import CONFIGURATIONS, parse_configurations, with_bases
 from pastil.errors import PastilError
-from pastil.sweep import manifest as mf
+from pastil.experiments.attribution import CONFIGURATIONS, parse_configurations, with_bases
+from pastil.experiments.sweep import manifest as mf
 from pastil.tasks import TASKS
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",
@@ -83,7 +83,7 @@ class ConfigurationRuns:
     Attributes
     ----------
     name : str
-        The configuration (:data:`pastil.attribution.CONFIGURATIONS`).
+        The configuration (:data:`pastil.experiments.attribution.CONFIGURATIONS`).
     paths : tuple of Path
         Complete run files, its own and those borrowed from its base.
     total, done, failed, pending : int
@@ -429,7 +429,7 @@ def write_attribution(out: str | Path, configurations=None) -> list[Path]:
     out : path
         The attribution folder (``OUT/<configuration>/`` sweeps).
     configurations : str or iterable of str, optional
-        The columns (see :func:`pastil.attribution.parse_configurations`, bases added); default every
+        The columns (see :func:`pastil.experiments.attribution.parse_configurations`, bases added); default every
         configuration with a folder in ``out``.
 
     Returns

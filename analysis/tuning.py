@@ -1,6 +1,6 @@
 """The tuning's sensitivity figure: does the ranking of PASTIL against HA-PASTIL depend on the rates?
 
-Drawn from ``tuning.csv`` alone (written by :func:`pastil.tuning.tune`; ``pastil tune`` then calls
+Drawn from ``tuning.csv`` alone (written by :func:`pastil.experiments.tuning.tune`; ``pastil tune`` then calls
 :func:`sensitivity` beside it). One row of heatmaps per rule learner and a last row of their difference; one
 column per task (mean final cost over the tuning seeds, one colour scale per task shared by both learners) and a
 last column of the score the selection uses (mean over tasks of final / round-0 cost). Solid box: the shared
@@ -17,7 +17,7 @@ from matplotlib.patches import Rectangle
 
 from analysis import style
 from analysis.style import plt, sns
-from pastil.tuning import SHARED, best
+from pastil.experiments.tuning import SHARED, best
 
 ALPHA, BETA = "learner.alpha_n_per_m2", "learner.beta"
 #: Heading of the learners in the figure.

@@ -20,9 +20,9 @@ DEFAULT_OUT = Path("data")
 
 
 def _seeds(text: str | None, default: tuple[int, ...] | None = None) -> tuple[int, ...] | None:
-    """``--seeds`` of every command, in the syntax of :func:`pastil.sweep.grid.parse_seeds` (``0-19,3``); parsed
+    """``--seeds`` of every command, in the syntax of :func:`pastil.experiments.sweep.grid.parse_seeds` (``0-19,3``); parsed
     here rather than by argparse, so that a bad value is one line like every other error."""
-    from pastil.sweep.grid import parse_seeds
+    from pastil.experiments.sweep.grid import parse_seeds
 
     return default if text is None else parse_seeds(text)
 
@@ -94,7 +94,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from pastil.reproduce import reproduce
+    from pastil.experiments.reproduce import reproduce
 
     reproduce(args.out, force=args.force, full=args.full, workers=args.workers, rounds=args.rounds,
               profiles=args.profile)
@@ -213,7 +213,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
 def _cmd_tune(args: argparse.Namespace) -> int:
     from pastil._util.progress import bar
-    from pastil.tuning import CANDIDATES, TUNING_SEEDS, best, tune
+    from pastil.experiments.tuning import CANDIDATES, TUNING_SEEDS, best, tune
 
     learners = list(CANDIDATES) if args.learners == "all" else args.learners.split(",")
     tasks = args.tasks.split(",")
@@ -244,7 +244,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from pastil.sweep import choose_grid, run_sweep
+    from pastil.experiments.sweep import choose_grid, run_sweep
 
     flags = {k: getattr(args, k) for k in ("tasks", "learners", "variants") if getattr(args, k)}
     if args.seeds:
@@ -262,7 +262,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from pastil import dataset
-    from pastil.sweep import manifest
+    from pastil.experiments.sweep import manifest
 
     def facts(path: Path):
         if not path.is_dir():
@@ -288,7 +288,7 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def _cmd_attribution(args: argparse.Namespace) -> int:
-    from pastil.attribution import parse_configurations, run_attribution
+    from pastil.experiments.attribution import parse_configurations, run_attribution
 
     write_attribution = _analysis("attribution").write_attribution
     names = parse_configurations(args.configurations)  # an unknown name fails before any work

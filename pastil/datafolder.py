@@ -16,7 +16,7 @@ from pathlib import Path
 
 from pastil.dataset import open_run, study_name
 from pastil.errors import PastilError
-from pastil.sweep import manifest as sweep_manifest
+from pastil.experiments.sweep import manifest as sweep_manifest
 
 __all__ = ["DataFolder", "find_data"]
 

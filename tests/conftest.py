@@ -23,7 +23,7 @@ SMOKE_ROUNDS = 2
 @pytest.fixture(scope="session")
 def reproduction(tmp_path_factory):
     """``pastil reproduce --rounds 2`` in a temporary folder: (folder, what it printed)."""
-    from pastil.reproduce import reproduce
+    from pastil.experiments.reproduce import reproduce
 
     out = tmp_path_factory.mktemp("reproduction")
     printed = io.StringIO()

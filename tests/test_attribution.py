@@ -14,15 +14,21 @@ import pytest
 
 import analysis.attribution as attribution_analysis
 from analysis.claims import NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, Claim, Verdict
-from pastil import attribution
 from pastil import config as cfgmod
-from pastil.attribution import CONFIGURATIONS, assignments, configuration_grid, parse_configurations, with_bases
 from pastil.cli import main
 from pastil.config.profiles import FACTORS
 from pastil.config.variants import VARIANTS
+from pastil.experiments import attribution
+from pastil.experiments.attribution import (
+    CONFIGURATIONS,
+    assignments,
+    configuration_grid,
+    parse_configurations,
+    with_bases,
+)
+from pastil.experiments.sweep.driver import Summary
 from pastil.learning import LEARNERS
 from pastil.run import resolve_config
-from pastil.sweep.driver import Summary
 from pastil.tasks import TASKS
 from test_claims import finals
 

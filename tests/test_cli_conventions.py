@@ -19,8 +19,8 @@ import analysis.tuning
 from pastil import __version__
 from pastil.cli import main
 from pastil.dataset import write_run
-from pastil.sweep import manifest
-from pastil.sweep.grid import parse_seeds
+from pastil.experiments.sweep import manifest
+from pastil.experiments.sweep.grid import parse_seeds
 from test_dataset import synthetic_run
 
 
@@ -46,9 +46,9 @@ def test_a_closed_pipe_ends_quietly_with_status_0(tmp_path, monkeypatch, capsys)
 
 
 def test_every_seeds_option_takes_the_sweep_syntax(tmp_path, monkeypatch):
-    import pastil.attribution
+    import pastil.experiments.attribution
+    import pastil.experiments.sweep
     import pastil.run
-    import pastil.sweep
 
     seen = {}
     summary = types.SimpleNamespace(interrupted=False, failed=[], lines=lambda: ["done"])
@@ -61,9 +61,9 @@ def test_every_seeds_option_takes_the_sweep_syntax(tmp_path, monkeypatch):
         seen["run"] = seed
         return synthetic_run()
 
-    monkeypatch.setattr(pastil.sweep, "run_sweep", sweep)
+    monkeypatch.setattr(pastil.experiments.sweep, "run_sweep", sweep)
     monkeypatch.setattr(pastil.run, "run_experiment", run)
-    monkeypatch.setattr(pastil.attribution, "run_attribution", lambda out, seeds, **k: seen.update(attribution=seeds))
+    monkeypatch.setattr(pastil.experiments.attribution, "run_attribution", lambda out, seeds, **k: seen.update(attribution=seeds))
     monkeypatch.setattr(analysis.attribution, "write_attribution", lambda *a: [])
     out = ["--out", str(tmp_path)]
     assert main(["sweep", "--tasks", "push", "--seeds", "0-19,3", *out]) == 0
@@ -84,7 +84,7 @@ def test_a_bad_seed_is_one_line_and_a_run_takes_one(tmp_path, capsys):
 def test_tune_hands_the_parsed_seeds_to_the_tuning(tmp_path, monkeypatch, capsys):
     import pandas as pd
 
-    import pastil.tuning
+    import pastil.experiments.tuning
 
     seen = {}
 
@@ -92,9 +92,9 @@ def test_tune_hands_the_parsed_seeds_to_the_tuning(tmp_path, monkeypatch, capsys
         seen["seeds"] = seeds
         return pd.DataFrame()
 
-    monkeypatch.setattr(pastil.tuning, "tune", tune)
+    monkeypatch.setattr(pastil.experiments.tuning, "tune", tune)
     best = pd.DataFrame({"score": [0.5]}, index=pd.Index(["pastil"], name="learner"))
-    monkeypatch.setattr(pastil.tuning, "best", lambda table: best)
+    monkeypatch.setattr(pastil.experiments.tuning, "best", lambda table: best)
     monkeypatch.setattr(analysis.tuning, "sensitivity", lambda csv, out: [])
     assert main(["tune", "--seeds", "1000-1001,1005", "--out", str(tmp_path)]) == 0
     assert seen["seeds"] == [1000, 1001, 1005]

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-import pastil.sweep
+import pastil.experiments.sweep
 from pastil.dataset import write_run
 from pastil.run import run_file_name
 from test_dataset import synthetic_run
@@ -35,9 +35,9 @@ def test_the_offline_tutorial_defaults_to_data_and_says_before_it_starts_a_sweep
     monkeypatch.delenv("PASTIL_REPRODUCTION", raising=False)
     monkeypatch.chdir(tmp_path)
     started = []
-    monkeypatch.setattr(pastil.sweep, "run_sweep", lambda grid, out: started.append((grid, out)))
+    monkeypatch.setattr(pastil.experiments.sweep, "run_sweep", lambda grid, out: started.append((grid, out)))
     exec(_cells("tutorials/offline_analysis.md")[0], {})
-    assert started == [(pastil.sweep.PRESETS["quick"], Path("data"))]
+    assert started == [(pastil.experiments.sweep.PRESETS["quick"], Path("data"))]
     assert capsys.readouterr().out.splitlines() == [
         "no sweep in data: running the quick preset's 30 runs there first", "0 run files in data/runs"]
 

@@ -16,7 +16,7 @@ from pastil.cli import main
 CHECK_IMPORTS = """
 import os, sys
 before = dict(os.environ)
-import pastil, pastil.run, pastil.dataset, pastil.sweep, pastil.studies, analysis, analysis.style, analysis.figures
+import pastil, pastil.run, pastil.dataset, pastil.experiments.sweep, pastil.studies, analysis, analysis.style, analysis.figures
 assert dict(os.environ) == before, sorted(set(os.environ.items()) ^ set(before.items()))
 import matplotlib
 assert matplotlib.rcParams._get_backend_or_none() is None, matplotlib.rcParams["backend"]  # still the user's choice
@@ -37,7 +37,7 @@ def test_importing_pastil_and_analysis_changes_no_environment_and_no_backend(tmp
 
 @pytest.mark.slow
 def test_a_sweep_s_workers_start_with_one_blas_thread_and_the_environment_is_restored(monkeypatch):
-    from pastil.sweep.executor import open_backend
+    from pastil.experiments.sweep.executor import open_backend
 
     for var in BLAS_THREAD_VARIABLES:
         monkeypatch.delenv(var, raising=False)

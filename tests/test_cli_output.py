@@ -22,11 +22,11 @@ def _never(*args, **kwargs):
 #: Every command that writes into --out, with the library function doing its work.
 WRITERS = {
     "run": (["run", "push", "--seed", "0"], "pastil.run.run_experiment"),
-    "sweep": (["sweep", "--tasks", "push", "--seeds", "0"], "pastil.sweep.run_sweep"),
+    "sweep": (["sweep", "--tasks", "push", "--seeds", "0"], "pastil.experiments.sweep.run_sweep"),
     "study": (["study", "rules"], "pastil.studies.run_study"),
-    "tune": (["tune", "--tasks", "push"], "pastil.tuning.tune"),
-    "reproduce": (["reproduce", "--rounds", "1"], "pastil.reproduce.reproduce"),
-    "attribution": (["attribution", "--seeds", "0"], "pastil.attribution.run_attribution"),
+    "tune": (["tune", "--tasks", "push"], "pastil.experiments.tuning.tune"),
+    "reproduce": (["reproduce", "--rounds", "1"], "pastil.experiments.reproduce.reproduce"),
+    "attribution": (["attribution", "--seeds", "0"], "pastil.experiments.attribution.run_attribution"),
     "figures": (["figures", "."], "analysis.figures.all_figures"),
 }
 

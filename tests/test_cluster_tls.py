@@ -22,7 +22,7 @@ import pytest
 
 from pastil.cli import main
 from pastil.errors import PastilError
-from pastil.sweep import load_grid, run_sweep
+from pastil.experiments.sweep import load_grid, run_sweep
 from test_sweep import assert_same_runs
 
 #: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
@@ -140,7 +140,7 @@ def test_a_client_without_the_cluster_s_certificates_is_refused_in_one_line_with
 
 
 def test_a_tls_address_where_nothing_listens_asks_for_a_tls_scheduler_within_the_timeout(tls_cluster, tmp_path):
-    from pastil.sweep.scheduler import connect
+    from pastil.experiments.sweep.scheduler import connect
 
     _, security = tls_cluster
     start = time.perf_counter()
@@ -153,7 +153,7 @@ def test_a_tls_address_where_nothing_listens_asks_for_a_tls_scheduler_within_the
 
 
 def test_a_configuration_that_requires_encryption_refuses_a_tcp_address_before_connecting():
-    from pastil.sweep.scheduler import connect
+    from pastil.experiments.sweep.scheduler import connect
 
     with dask.config.set({"distributed.comm.require-encryption": True}), \
             pytest.raises(PastilError, match=r"requires encryption .* must start with tls://, not 'tcp://"):
@@ -161,8 +161,8 @@ def test_a_configuration_that_requires_encryption_refuses_a_tcp_address_before_c
 
 
 def test_the_embedded_local_cluster_speaks_tls_and_refuses_other_certificates(tmp_path):
-    from pastil.sweep.executor import open_backend
-    from pastil.sweep.scheduler import connect
+    from pastil.experiments.sweep.executor import open_backend
+    from pastil.experiments.sweep.scheduler import connect
 
     stranger = distributed.Security.temporary()
     with open_backend(1, "local"):

@@ -5,7 +5,7 @@ import numpy as np
 
 from pastil.datafolder import find_data
 from pastil.dataset import write_run, write_study
-from pastil.sweep import manifest
+from pastil.experiments.sweep import manifest
 from test_dataset import synthetic_run
 
 

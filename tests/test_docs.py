@@ -54,7 +54,7 @@ def test_rule_tables_are_printed_from_the_code(html):
 def test_api_reference_documents_the_modules(html):
     text = (html / "api.html").read_text()
     for name in ("pastil.run.run_experiment", "pastil.dataset.costs_table", "pastil.learning.Update",
-                 "pastil.sim.impedance", "pastil.sweep", "pastil.reproduce.reproduce",
+                 "pastil.sim.impedance", "pastil.experiments.sweep", "pastil.experiments.reproduce.reproduce",
                  "analysis.catalog.expected_files", "analysis.figures.study_figures", "analysis.tables.write_tables"):
         assert f'id="{name}' in text, name
 

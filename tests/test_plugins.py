@@ -19,10 +19,10 @@ from pastil import plugins
 from pastil.checks import check_learner
 from pastil.cli import main
 from pastil.dataset import read_run
+from pastil.experiments.sweep.grid import Block
 from pastil.learning import LEARNERS, make_learner
 from pastil.plugins import PluginError
 from pastil.run import resolve_config
-from pastil.sweep.grid import Block
 from pastil.tasks import TASKS, make_task
 
 DIST, MODULE, VERSION = "pastil-demo-plugin", "pastil_demo_plugin", "0.1"

@@ -22,7 +22,7 @@ from conftest import SMOKE_ROUNDS
 from pastil._util.writing import remove_stale_partials
 from pastil.cli import main
 from pastil.dataset import study_name
-from pastil.reproduce import reproduce
+from pastil.experiments.reproduce import reproduce
 
 #: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -214,15 +214,15 @@ def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_
 @pytest.mark.parametrize("full", [False, True])
 def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp_path, monkeypatch, full):
     import analysis.attribution
-    import pastil.attribution
-    import pastil.reproduce as rep
+    import pastil.experiments.attribution
+    import pastil.experiments.reproduce as rep
 
     calls = []
     monkeypatch.setattr(rep, "_run_studies", lambda folder, **kw: calls.append(("studies", folder)))
     monkeypatch.setattr(rep, "_reproduce_profile", lambda folder, grid, studies, **kw: calls.append(
         ("profile", folder, len(grid.blocks[0].seeds))) or [])
     monkeypatch.setattr(rep, "_replays", lambda folder, **kw: calls.append(("replays", folder)) or [])
-    monkeypatch.setattr(pastil.attribution, "run_attribution", lambda folder, **kw: calls.append(
+    monkeypatch.setattr(pastil.experiments.attribution, "run_attribution", lambda folder, **kw: calls.append(
         ("attribution", folder, kw)))
     monkeypatch.setattr(analysis.attribution, "write_attribution", lambda folder: [folder / "attribution.md"])
     written = reproduce(tmp_path, full=full, workers=1, rounds=2)

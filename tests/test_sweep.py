@@ -19,7 +19,7 @@ import pytest
 from pastil.cli import main
 from pastil.dataset import open_run
 from pastil.errors import DataFileError, PastilError
-from pastil.sweep import (
+from pastil.experiments.sweep import (
     PRESETS,
     Block,
     Grid,
@@ -28,7 +28,7 @@ from pastil.sweep import (
     resolve_runs,
     run_sweep,
 )
-from pastil.sweep.executor import open_backend
+from pastil.experiments.sweep.executor import open_backend
 
 #: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
 pytestmark = pytest.mark.slow

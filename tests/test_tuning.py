@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pastil import tuning
+from pastil.experiments import tuning
+from pastil.experiments.tuning import CANDIDATES, MIN_TUNING_SEED, SHARED, TUNING_SEEDS, best, tune
 from pastil.learning import LEARNERS, learner_config
-from pastil.tuning import CANDIDATES, MIN_TUNING_SEED, SHARED, TUNING_SEEDS, best, tune
 
 TASKS = ("push", "lift", "reuse")
 
@@ -230,7 +230,7 @@ def test_the_sensitivity_figure_skips_a_table_without_rule_learners(tmp_path, ca
 
 def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments():
     from pastil.config.profiles import THESIS_RATES
-    from pastil.tuning import PYDMPS_CANDIDATES, candidates
+    from pastil.experiments.tuning import PYDMPS_CANDIDATES, candidates
 
     assert candidates("default") is CANDIDATES
     grid = PYDMPS_CANDIDATES

@@ -25,15 +25,15 @@ import pytest
 
 import pastil._util.writing as writing
 import pastil.dataset
+import pastil.experiments.sweep.driver
+import pastil.experiments.sweep.executor
 import pastil.provenance
 import pastil.run
-import pastil.sweep.driver
-import pastil.sweep.executor
 from pastil._util.writing import WriteError
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
+from pastil.experiments.sweep.executor import Backend, Outcome
 from pastil.run import run_file_name
-from pastil.sweep.executor import Backend, Outcome
 from test_dataset import synthetic_run
 
 STEPS = ("open", "write", "fsync", "rename")
@@ -259,8 +259,8 @@ def _fake_runs(monkeypatch):
         def __exit__(self, *exc):
             self.pool.shutdown(wait=True, cancel_futures=True)
 
-    monkeypatch.setattr(pastil.sweep.executor, "run_one", run_one)
-    monkeypatch.setattr(pastil.sweep.driver, "open_backend", InProcess)
+    monkeypatch.setattr(pastil.experiments.sweep.executor, "run_one", run_one)
+    monkeypatch.setattr(pastil.experiments.sweep.driver, "open_backend", InProcess)
 
 
 def _sweep(tmp_path, out: Path) -> int:

@@ -23,8 +23,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from pastil.attribution import CONFIGURATIONS, DEFAULT_SEEDS, configuration_grid
-from pastil.sweep import PRESETS, Block, Grid, resolve_runs, run_sweep
+from pastil.experiments.attribution import CONFIGURATIONS, DEFAULT_SEEDS, configuration_grid
+from pastil.experiments.sweep import PRESETS, Block, Grid, resolve_runs, run_sweep
 
 GRID = Grid((Block(tasks=("push", "lift", "reuse"), learners=("ha-pastil", "pastil"), seeds=(0,)),))
 

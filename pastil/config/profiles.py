@@ -4,7 +4,7 @@ A :class:`Factor` is one choice where we and the thesis differ (or one alternati
 configuration overrides that put a run on the thesis's side of it, and those that put it back on ours. The
 ``default`` profile is ours (every factor on our side: the dataclass defaults); ``--profile thesis`` puts every
 departure on the thesis's side, so that each divergence of its results from ours can be attributed, one factor at
-a time, to a measured cause (:mod:`pastil.attribution`). docs/reproduction-notes.md gives the reason for
+a time, to a measured cause (:mod:`pastil.experiments.attribution`). docs/reproduction-notes.md gives the reason for
 each of our choices.
 
 Kept free of the simulator so the command line can list profiles without loading PyBullet.

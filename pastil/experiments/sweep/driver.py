@@ -26,9 +26,9 @@ import h5py
 from pastil._util.writing import WriteError, remove_stale_partials
 from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError
-from pastil.sweep import manifest as mf
-from pastil.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
-from pastil.sweep.grid import Grid, RunSpec, resolve_runs
+from pastil.experiments.sweep import manifest as mf
+from pastil.experiments.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
+from pastil.experiments.sweep.grid import Grid, RunSpec, resolve_runs
 
 __all__ = ["Summary", "Progress", "run_sweep", "RUNS"]
 
@@ -149,7 +149,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     out : path
         The sweep directory (see the module docstring for its layout).
     workers, scheduler, scheduler_timeout_s
-        Where the runs execute, see :func:`pastil.sweep.executor.open_backend`.
+        Where the runs execute, see :func:`pastil.experiments.sweep.executor.open_backend`.
     force : bool
         Accept a directory holding another sweep's manifest (replaced), and overwrite complete run files of
         another configuration.

@@ -6,7 +6,7 @@ factor back on ours. An alternative (a factor that is not a departure, e.g. ``tr
 from either profile: ``default+<factor>`` and ``thesis+<factor>``. With the two profiles themselves that makes
 2 + 2 × (number of factors) configurations.
 
-Each configuration is one sweep folder ``OUT/<configuration>/`` (:func:`pastil.sweep.run_sweep`: resumable,
+Each configuration is one sweep folder ``OUT/<configuration>/`` (:func:`pastil.experiments.sweep.run_sweep`: resumable,
 bit-identical, complete files kept), run in sequence, the profiles first. A (task, learner) cell that a factor
 does not touch (``lift-z-rise`` outside Lift; a factor with learner-specific overrides for the other learners)
 resolves to exactly its base profile's configuration, so it is not run again: its runs are read from the base's
@@ -25,10 +25,10 @@ from typing import Any, Iterable, Mapping
 
 from pastil.config.profiles import FACTORS, factor_overrides
 from pastil.config.variants import VARIANTS
+from pastil.experiments.sweep import Block, Grid, parse_seeds, run_sweep
+from pastil.experiments.sweep.driver import Progress, Summary
+from pastil.experiments.sweep.grid import parse_names
 from pastil.learning import LEARNERS
-from pastil.sweep import Block, Grid, parse_seeds, run_sweep
-from pastil.sweep.driver import Progress, Summary
-from pastil.sweep.grid import parse_names
 from pastil.tasks import TASKS
 
 __all__ = ["Configuration", "CONFIGURATIONS", "DEFAULT_SEEDS", "assignments", "parse_configurations",
@@ -158,7 +158,7 @@ def configuration_grid(name: str, seeds: str | Iterable[int] = DEFAULT_SEEDS, *,
     name : str
         A configuration of :data:`CONFIGURATIONS`.
     seeds, rounds
-        As :class:`pastil.sweep.Block` (rounds None: each task's default).
+        As :class:`pastil.experiments.sweep.Block` (rounds None: each task's default).
     tasks, learners : str or iterable of str
         The cells of the attribution (default: every task and learner).
     extra : iterable of str
@@ -224,13 +224,13 @@ def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT
     workers : int, optional
         Local worker processes of each sweep (default: one per core).
     force : bool
-        As :func:`pastil.sweep.run_sweep`: replace a folder's manifest of another grid (other seeds, rounds).
+        As :func:`pastil.experiments.sweep.run_sweep`: replace a folder's manifest of another grid (other seeds, rounds).
     progress : callable, optional
-        The sweeps' per-run progress (see :func:`pastil.sweep.run_sweep`); None for silence.
+        The sweeps' per-run progress (see :func:`pastil.experiments.sweep.run_sweep`); None for silence.
 
     Returns
     -------
-    dict of str to pastil.sweep.Summary
+    dict of str to pastil.experiments.sweep.Summary
         Each configuration's sweep summary, in run order.
 
     Raises

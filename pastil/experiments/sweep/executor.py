@@ -22,7 +22,7 @@ from typing import Any, Iterator
 
 from pastil._util.threads import one_blas_thread_for_children
 from pastil.errors import PastilError, one_line_warnings
-from pastil.sweep.grid import RunSpec
+from pastil.experiments.sweep.grid import RunSpec
 
 __all__ = ["Outcome", "Backend", "run_one", "open_backend", "INSTALL_HINT"]
 
@@ -137,7 +137,7 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
     scheduler : str, optional
         None for a local process pool; ``"local"`` for an embedded Dask ``LocalCluster`` (processes, one thread
         each, TLS with throw-away certificates); otherwise a Dask scheduler address (``tls://host:8786``, the
-        client's certificates from the Dask configuration: :func:`pastil.sweep.scheduler.connect`).
+        client's certificates from the Dask configuration: :func:`pastil.experiments.sweep.scheduler.connect`).
     timeout_s : float
         How long to try to reach a remote scheduler.
 
@@ -163,7 +163,7 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
     try:
         from distributed import Client, LocalCluster
 
-        from pastil.sweep.scheduler import connect, temporary_security
+        from pastil.experiments.sweep.scheduler import connect, temporary_security
     except ImportError:
         raise PastilError(f"--scheduler needs Dask distributed, which is not installed: {INSTALL_HINT}") from None
     with contextlib.ExitStack() as stack:

@@ -5,12 +5,21 @@
 
 Examples
 --------
->>> from pastil.sweep import PRESETS, run_sweep                      # doctest: +SKIP
+>>> from pastil.experiments.sweep import PRESETS, run_sweep                      # doctest: +SKIP
 >>> summary = run_sweep(PRESETS["quick"], "data/quick", workers=2)   # doctest: +SKIP
 """
 
-from pastil.sweep.driver import RUNS, Summary, run_sweep
-from pastil.sweep.grid import PRESETS, Block, Grid, RunSpec, choose_grid, load_grid, parse_seeds, resolve_runs
+from pastil.experiments.sweep.driver import RUNS, Summary, run_sweep
+from pastil.experiments.sweep.grid import (
+           PRESETS,
+           Block,
+           Grid,
+           RunSpec,
+           choose_grid,
+           load_grid,
+           parse_seeds,
+           resolve_runs,
+)
 
 __all__ = ["PRESETS", "RUNS", "Block", "Grid", "RunSpec", "Summary", "choose_grid", "load_grid", "parse_seeds",
            "resolve_runs", "run_sweep"]

@@ -2,12 +2,12 @@
 
 The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), then,
 under each profile (ours and the thesis's by default; :mod:`pastil.config.profiles`), a sweep preset
-(:data:`pastil.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
+(:data:`pastil.experiments.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
 grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
 sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes. Last,
 one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.render`).
-With ``full``, the one-factor attribution follows (:mod:`pastil.attribution`, into ``out/attribution``: hours on
+With ``full``, the one-factor attribution follows (:mod:`pastil.experiments.attribution`, into ``out/attribution``: hours on
 2 cores, resumable like every sweep).
 """
 
@@ -69,7 +69,7 @@ def _run_studies(folder: Path, *, force: bool, workers: int | None, written: lis
 def _on_pool(jobs: dict, workers: int | None):
     """Submit ``jobs`` (name -> (function, args, kwargs)) to the sweep's kind of process pool and yield their
     futures by name; an interruption (Ctrl-C, SIGTERM) or an error while they are awaited stops every worker."""
-    from pastil.sweep.executor import open_backend, sigterm_as_interrupt
+    from pastil.experiments.sweep.executor import open_backend, sigterm_as_interrupt
 
     with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(jobs), 1))) as backend:
         futures = {name: backend.executor.submit(fn, *args, **kwargs) for name, (fn, args, kwargs) in jobs.items()}
@@ -97,7 +97,7 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     from shorter learning).
     """
     from pastil.config.profiles import check_profile
-    from pastil.sweep import PRESETS
+    from pastil.experiments.sweep import PRESETS
 
     names = tuple(p.strip() for p in profiles.split(",")) if isinstance(profiles, str) else tuple(profiles)
     for name in names:
@@ -126,7 +126,7 @@ def _attribution(folder: Path, *, rounds: int | None, workers: int | None, force
     thesis grid's runs: every column then has the same seeds and the same cells, which the comparison needs.
     """
     from analysis.attribution import write_attribution
-    from pastil.attribution import run_attribution
+    from pastil.experiments.attribution import run_attribution
 
     print(f"\n== the attribution (one factor at a time) into {folder} ==", flush=True)
     run_attribution(folder, rounds=rounds, workers=workers, force=force)
@@ -140,9 +140,9 @@ def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:
     the final execution, on ``workers`` processes; return the animations. A rerun keeps an animation made after its
     run file."""
     from analysis.catalog import REPLAY_RUN, REPLAYS, replay_file
+    from pastil.experiments.sweep import RUNS
     from pastil.render import render
     from pastil.run import run_file_name
-    from pastil.sweep import RUNS
 
     learner, variant, seed = REPLAY_RUN
     print(f"\nreplays of {learner} seed {seed}, round 0 beside the final execution:", flush=True)
@@ -174,8 +174,8 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
-    from pastil.sweep import manifest as sweep_manifest
-    from pastil.sweep import run_sweep
+    from pastil.experiments.sweep import manifest as sweep_manifest
+    from pastil.experiments.sweep import run_sweep
 
     summary = run_sweep(grid, folder, workers=workers, force=force)
     print("\n".join(summary.lines()), flush=True)
