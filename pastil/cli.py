@@ -77,7 +77,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from pastil.render import render
+    from pastil.gui.replay import render
 
     print(render(args.file, execution=args.execution, round_index=args.round, compare=args.compare,
                  out=args.output))
@@ -148,7 +148,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_teach(args: argparse.Namespace) -> int:
-    from pastil.teach import check_display, teach
+    from pastil.gui.teach import check_display, teach
 
     check_display()  # before anything: without a display, one line at once
     taught = teach(args.task, args.learner, seed=_one_seed(args.seed), out_dir=args.out, variant=args.variant,

@@ -40,7 +40,7 @@ class EpisodeRecord:
     force_n : (N, 3) external force applied to the end effector, N (world frame).
     torque_nm : (N, 7) commanded (clamped) joint torques, N·m.
     q : (N, 9) joint positions: the seven arm joints (rad), then the two fingers (m); with the scene's bodies they
-        replay the execution (:mod:`pastil.render`).
+        replay the execution (:mod:`pastil.gui.replay`).
     bodies : name -> (N, 3) positions of the tracked bodies, m.
     max_torque_ratio : largest absolute torque / limit over all control steps (1 means saturated).
     max_joint_speed_ratio : largest absolute joint speed / velocity limit over all control steps.

@@ -5,7 +5,7 @@ the teacher's corrections (the task's oracle unless another teacher is set: :mod
 update; the new weights. The round's random draws (the box's mass) are made once and used for both executions, so
 their difference is the correction alone (section 3.2, Appendix B).
 Every execution rebuilds its world from scratch, so the same configuration and seed give bit-identical data in any
-process, and watched in the GUI or not (:mod:`pastil.viewer`: one window for the whole run, each execution rebuilt
+process, and watched in the GUI or not (:mod:`pastil.gui.viewer`: one window for the whole run, each execution rebuilt
 in it).
 """
 
@@ -25,6 +25,7 @@ from pastil.config.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.dataset import write_run
 from pastil.episode import EpisodeRecord, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
+from pastil.gui.viewer import Viewer, check_speed
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
 from pastil.provenance import ensure_writable
@@ -32,7 +33,6 @@ from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
-from pastil.viewer import Viewer, check_speed
 
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
@@ -92,13 +92,13 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     ----------
     progress : callable, optional
         ``progress(stage, round_index, rounds)`` before each execution (stage: 'nc', 'corr', 'final', ...).
-    viewer : pastil.viewer.Viewer, optional
+    viewer : pastil.gui.viewer.Viewer, optional
         Show every execution in its window (the data are the same without it).
     start : RunRecord, optional
         Continue from this run's policy: the weights after its last round and its learner's state (the learner's
         ``load_state``); the demonstration still gives the DMPs' start and goal. ``w_k0`` and ``w_p0`` are then
         the weights continued from.
-    session : pastil.teach.TeachingSession, optional
+    session : pastil.gui.teach.TeachingSession, optional
         A person teaching (``pastil teach``): ``session.teacher`` corrects instead of ``cfg.teacher``;
         ``session.before_correction(i)`` is called before each ξ_corr and ``session.accept(i)`` after it (False:
         the same ξ_corr again, before the update); either may end the run by raising. After each accepted round,
@@ -202,7 +202,7 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
                 force: bool = False, progress=None, gui: bool = False, speed: float = 1.0) -> tuple[Path, RunRecord]:
     """Resolve the configuration, run Algorithm 1 and write the run file; return its path and the record.
 
-    With ``gui``, the run is watched in one window (:class:`pastil.viewer.Viewer`) at ``speed`` simulated seconds
+    With ``gui``, the run is watched in one window (:class:`pastil.gui.viewer.Viewer`) at ``speed`` simulated seconds
     per wall-clock second (0 or ``inf``: as fast as it goes), opened once everything else has been checked.
     """
     check_seed(seed)  # before anything is simulated

@@ -13,7 +13,7 @@ The force field is called at the control rate (1 kHz) with the time and the end 
 and must return a finite force (3,) in N, in the world frame; it is applied at the end effector and logged as the
 round's ``oracle_force`` whoever the teacher is.
 
-A person is the teacher of ``pastil teach`` (:mod:`pastil.teach`), whose files record it as :data:`HUMAN`. It is no
+A person is the teacher of ``pastil teach`` (:mod:`pastil.gui.teach`), whose files record it as :data:`HUMAN`. It is no
 registered name: a run, sweep or tune has nobody to ask, so the setting ``teacher=human`` is refused there, at once,
 in one line saying so.
 """

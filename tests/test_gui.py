@@ -14,10 +14,10 @@ import pytest
 import pastil.sim.world as world_module
 from pastil.cli import main
 from pastil.errors import NoDisplayError, PastilError
+from pastil.gui.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
+from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, TASK_VIEWS, stiffness_axes
 from pastil.run import resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
-from pastil.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
-from pastil.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, TASK_VIEWS, stiffness_axes
 
 
 @pytest.mark.parametrize("display", [None, ":4242"])  # unset, and a display no server answers

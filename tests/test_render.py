@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import pastil.render
+import pastil.gui.replay
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
-from pastil.render import PANEL_HEIGHT, PANEL_WIDTH, frames, read_replay
+from pastil.gui.replay import PANEL_HEIGHT, PANEL_WIDTH, frames, read_replay
+from pastil.gui.views import REFERENCE_RGB, TASK_VIEWS
 from pastil.run import resolve_config, run_experiment, run_file_name
 from pastil.sim.rotations import pose_from_position_quat
 from pastil.sim.world import World
-from pastil.views import REFERENCE_RGB, TASK_VIEWS
 from test_dataset import as_schema_2
 
 SCHEMA_1 = Path(__file__).parent / "data" / "schema1_lift_ha-pastil.h5"
@@ -105,7 +105,7 @@ def test_compare_puts_round_0_beside_the_final_execution_and_holds_the_shorter_o
         n, blue = (3, 0) if replay.label.startswith("round") else (5, 200)
         return [Image.new("RGB", (PANEL_WIDTH, PANEL_HEIGHT), (40 * i, 0, blue)) for i in range(n)]
 
-    monkeypatch.setattr(pastil.render, "frames", solid)
+    monkeypatch.setattr(pastil.gui.replay, "frames", solid)
     out = tmp_path / "compare.gif"
     assert main(["render", str(path), "--compare", "--out", str(out)]) == 0
     assert seen == ["round 0, xi_nc", "final, after 1 round"]

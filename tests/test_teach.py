@@ -15,10 +15,7 @@ import pytest
 from pastil.cli import main
 from pastil.dataset import check_one_configuration, costs_table, read_run
 from pastil.errors import DataFileError, PastilError
-from pastil.run import resolve_config, run_experiment
-from pastil.sim.world import World, p
-from pastil.tasks import make_task
-from pastil.teach import (
+from pastil.gui.teach import (
     GO_KEY,
     KEY_IS_DOWN,
     KEY_WAS_RELEASED,
@@ -38,7 +35,10 @@ from pastil.teach import (
     teach,
     viewing_direction,
 )
-from pastil.views import task_view
+from pastil.gui.views import task_view
+from pastil.run import resolve_config, run_experiment
+from pastil.sim.world import World, p
+from pastil.tasks import make_task
 
 SHORT = ["task.duration_s=0.5"]  # Lift holding for 0.5 s: short executions
 POLLS = int(round(0.5 / POLL_PERIOD_S))  # the looks at the person during one of them

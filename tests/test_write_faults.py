@@ -358,9 +358,9 @@ def test_figures_that_cannot_be_written_stop_in_one_line_and_leave_no_partial_fi
 # ------------------------------------------------------------------------------------------------- pastil teach
 
 def test_a_taught_run_whose_checkpoint_cannot_be_written_is_rescued_byte_for_byte(tmp_path, monkeypatch):
+    from pastil.gui.teach import teach
+    from pastil.gui.views import task_view
     from pastil.sim.world import World
-    from pastil.teach import teach
-    from pastil.views import task_view
     from test_teach import GO_KEY, POLLS, SHORT, Script, idle, tap
 
     with World() as world:

@@ -6,7 +6,7 @@ under each profile (ours and the thesis's by default; :mod:`pastil.config.profil
 grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
 sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes. Last,
-one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.render`).
+one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.gui.replay`).
 With ``full``, the one-factor attribution follows (:mod:`pastil.experiments.attribution`, into ``out/attribution``: hours on
 2 cores, resumable like every sweep).
 """
@@ -141,7 +141,7 @@ def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:
     run file."""
     from analysis.catalog import REPLAY_RUN, REPLAYS, replay_file
     from pastil.experiments.sweep import RUNS
-    from pastil.render import render
+    from pastil.gui.replay import render
     from pastil.run import run_file_name
 
     learner, variant, seed = REPLAY_RUN

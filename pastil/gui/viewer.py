@@ -6,12 +6,12 @@ a watched run gives bit for bit the data of an unwatched one. What is shown is d
 scene calls after each control step (:attr:`pastil.tasks.base.Scene.watchers`): the episode loop is the same loop
 with or without a window, and an unwatched execution does no work for it at all.
 
-- at the start of each execution: the camera on the task (:func:`pastil.views.task_view`), the reference as a blue
+- at the start of each execution: the camera on the task (:func:`pastil.gui.views.task_view`), the reference as a blue
   polyline (a segment per :data:`DRAW_PERIOD_S` of it), and a label of what is executing (round, ξ_nc or ξ_corr, the
   final evaluation);
 - every :data:`DRAW_PERIOD_S` of simulated time: the stiffness as three axes through the end effector
-  (:func:`pastil.views.stiffness_axes`, as the replays of :mod:`pastil.render` draw them) and the teacher's force as
-  a magenta line (:func:`pastil.views.force_tips`), each moved in place rather than drawn again;
+  (:func:`pastil.gui.views.stiffness_axes`, as the replays of :mod:`pastil.gui.replay` draw them) and the teacher's force as
+  a magenta line (:func:`pastil.gui.views.force_tips`), each moved in place rather than drawn again;
 - every :data:`PACE_PERIOD_S` of simulated time: a sleep, so that simulated time keeps to wall-clock time × speed
   (:class:`Pacer`).
 """
@@ -24,8 +24,8 @@ from typing import Callable
 
 import numpy as np
 
+from pastil.gui.views import FORCE_RGB, REFERENCE_RGB, force_tips, stiffness_axes, task_view
 from pastil.sim.world import GuiWindow, World
-from pastil.views import FORCE_RGB, REFERENCE_RGB, force_tips, stiffness_axes, task_view
 
 __all__ = ["DRAW_PERIOD_S", "PACE_PERIOD_S", "Pacer", "Viewer", "check_speed"]
 

@@ -52,14 +52,14 @@ from pastil import config as cfgmod
 from pastil.config.run_config import RunConfig, resolve_config
 from pastil.dataset import read_run, same_config, write_run
 from pastil.errors import PastilError, UnstableSimulationError
+from pastil.gui.viewer import DRAW_PERIOD_S, Pacer, Viewer, check_speed
+from pastil.gui.views import task_view
 from pastil.learning import make_learner
 from pastil.records import RunRecord
 from pastil.run import check_output, check_seed, run_experiment, run_file_name
 from pastil.sim.world import Camera, GuiWindow, SimulatorError, p, require_display
 from pastil.tasks.oracles import PDGains, pd_force
 from pastil.teachers import HUMAN, RoundView
-from pastil.viewer import DRAW_PERIOD_S, Pacer, Viewer, check_speed
-from pastil.views import task_view
 
 __all__ = ["TEACHER", "POLL_PERIOD_S", "EventSource", "GuiEvents", "PersonInput", "HumanTeacherConfig",
            "HumanTeacher", "TeachingSession", "Taught", "pixel_ray", "plane_point", "viewing_direction",
@@ -372,7 +372,7 @@ class TeachingSession:
     window : GuiWindow, optional
         Show the session in it; without one, it runs headless (a scripted person).
     speed : float
-        Simulated seconds per wall-clock second (:func:`pastil.viewer.check_speed`); with a window only.
+        Simulated seconds per wall-clock second (:func:`pastil.gui.viewer.check_speed`); with a window only.
     sleep, say : callable
         How to wait between two looks at a waiting person (s), and how to tell the person (and the terminal) what
         the session waits for; injectable for tests.
@@ -434,7 +434,7 @@ class TeachingSession:
 
     # the viewer of every execution ---------------------------------------------------------------------------
     def watch(self, world, task_name: str, label: str, reference, stiffness, stiffness_bounds_n_per_m):
-        """As :meth:`pastil.viewer.Viewer.watch`: show the execution about to run in the window, if any, and return
+        """As :meth:`pastil.gui.viewer.Viewer.watch`: show the execution about to run in the window, if any, and return
         the watcher that paces it, looks at the person every :data:`POLL_PERIOD_S` and draws the handle."""
         shown = None
         if self._shows is not None:

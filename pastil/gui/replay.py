@@ -8,14 +8,14 @@ that turned while it was pushed is drawn at its logged position in its initial o
 
 PyBullet's TinyRenderer takes each frame through a camera of :meth:`pastil.sim.world.World.camera`, the one the
 scene figures use (:mod:`pastil.studies.scenes`), aimed closer at each task's action
-(:data:`pastil.views.TASK_VIEWS`, which the live GUI aims at too), and Pillow draws the overlays in the same
+(:data:`pastil.gui.views.TASK_VIEWS`, which the live GUI aims at too), and Pillow draws the overlays in the same
 projection (:meth:`pastil.sim.world.Camera.pixels`; PyBullet's debug lines do not reach TinyRenderer's images):
 
 - the reference ξ_ref as a blue line, and the executed path so far in orange (drawn over the bodies);
 - the teacher's force on the end effector, in a corrected execution, as a magenta arrow
-  (:func:`pastil.views.force_tips`), its magnitude in the caption;
+  (:func:`pastil.gui.views.force_tips`), its magnitude in the caption;
 - the stiffness as three axes through the end effector along world X, Y and Z, longer and redder the stiffer
-  (:func:`pastil.views.stiffness_axes`, the same as the live GUI's);
+  (:func:`pastil.gui.views.stiffness_axes`, the same as the live GUI's);
 - a caption (task, learner, seed, execution, time) and a legend.
 
 The animation is a GIF (Pillow), or an MP4 where the optional ``imageio-ffmpeg`` is installed.
@@ -35,11 +35,20 @@ from pastil import config as cfgmod
 from pastil._util.writing import WriteError, write_file
 from pastil.dataset import JOINTS_SINCE_VERSION, read_run, read_schema_version, read_task
 from pastil.errors import DataFileError, MissingDependencyError
+from pastil.gui.views import (
+    FORCE_RGB,
+    PATH_RGB,
+    REFERENCE_RGB,
+    SOFT_RGB,
+    STIFF_RGB,
+    force_tips,
+    stiffness_axes,
+    task_view,
+)
 from pastil.policy import PolicyConfig
 from pastil.provenance import ensure_writable
 from pastil.sim.world import Camera, World
 from pastil.tasks.base import Task
-from pastil.views import FORCE_RGB, PATH_RGB, REFERENCE_RGB, SOFT_RGB, STIFF_RGB, force_tips, stiffness_axes, task_view
 
 __all__ = ["EXECUTIONS", "FRAME_PERIOD_S", "Replay", "read_replay", "frames", "render", "default_output"]
 

@@ -1,6 +1,6 @@
 """What a person is shown of an execution, in world coordinates: each task's camera, the stiffness axes and the
-force arrow. One definition for the two places that show them: the replays of :mod:`pastil.render` (drawn by
-Pillow) and the live GUI of :mod:`pastil.viewer` (drawn by PyBullet's debug lines). Pure numpy.
+force arrow. One definition for the two places that show them: the replays of :mod:`pastil.gui.replay` (drawn by
+Pillow) and the live GUI of :mod:`pastil.gui.viewer` (drawn by PyBullet's debug lines). Pure numpy.
 
 - The stiffness: three axes through the end effector along world X, Y and Z, longer and redder the stiffer, on a
   log scale from green at the run's lower stiffness bound to red at its upper one (the thesis's Appendix G.5
