@@ -181,8 +181,8 @@ def _cmd_config(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from pastil.datafolder import find_data
     from pastil.dataset import study_name
+    from pastil.io.datafolder import find_data
 
     all_figures, study_figures = _analysis("figures").all_figures, _analysis("figures").study_figures
     write_tables = _analysis("tables").write_tables
@@ -529,7 +529,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if getattr(args, "out", None) is not None:
-            from pastil.provenance import ensure_writable
+            from pastil.io.provenance import ensure_writable
 
             ensure_writable(args.out)  # before anything is simulated, so that no work is lost to it
         status = args.func(args)

@@ -28,7 +28,7 @@ import pandas as pd
 
 from pastil import config as cfgmod
 from pastil.errors import DataFileError
-from pastil.provenance import atomic_h5, open_checked, stamp
+from pastil.io.provenance import atomic_h5, open_checked, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.tasks import TASKS, Task, make_task
 

@@ -26,9 +26,9 @@ from pastil.dataset import write_run
 from pastil.episode import EpisodeRecord, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
 from pastil.gui.viewer import Viewer, check_speed
+from pastil.io.provenance import ensure_writable
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
-from pastil.provenance import ensure_writable
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task

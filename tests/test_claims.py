@@ -10,7 +10,7 @@ from analysis.claims import CLAIMS, NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, ev
 from pastil import config as cfgmod
 from pastil.dataset import write_run
 from pastil.errors import DataFileError
-from pastil.provenance import atomic_h5, stamp
+from pastil.io.provenance import atomic_h5, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.run import resolve_config
 

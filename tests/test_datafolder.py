@@ -1,11 +1,11 @@
-"""What a data folder holds (pastil.datafolder.find_data): runs and studies told apart by opening them, a nested
+"""What a data folder holds (pastil.io.datafolder.find_data): runs and studies told apart by opening them, a nested
 sweep left out whole, a bad file named, the runs a manifest lists without a file counted."""
 
 import numpy as np
 
-from pastil.datafolder import find_data
 from pastil.dataset import write_run, write_study
 from pastil.experiments.sweep import manifest
+from pastil.io.datafolder import find_data
 from test_dataset import synthetic_run
 
 

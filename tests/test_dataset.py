@@ -28,7 +28,7 @@ from pastil.dataset import (
     write_run,
 )
 from pastil.errors import DataFileError, OutputExistsError
-from pastil.provenance import atomic_h5, stamp
+from pastil.io.provenance import atomic_h5, stamp
 from pastil.records import FinalRecord, RoundRecord, RunRecord
 from pastil.tasks import PushConfig, PushTask
 from pastil.tasks.base import named_weights

@@ -70,7 +70,7 @@ def test_analysis_reads_through_the_dataset_module_only(path):
     "import h5py as h",
     "from h5py import File",
     "from pastil.dataset import costs_table, open_run",
-    "from pastil.provenance import open_checked",
+    "from pastil.io.provenance import open_checked",
     "from pastil import provenance\nprovenance.open_checked(path, kind='study')",
     "import pastil.dataset\npastil.dataset.open_run(path)",
     "task = f.attrs['task']",

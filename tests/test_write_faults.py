@@ -27,7 +27,7 @@ import pastil._util.writing as writing
 import pastil.dataset
 import pastil.experiments.sweep.driver
 import pastil.experiments.sweep.executor
-import pastil.provenance
+import pastil.io.provenance
 import pastil.run
 from pastil._util.writing import WriteError
 from pastil.cli import main
@@ -48,7 +48,7 @@ rounds = 1
 
 
 class _Clock:
-    """``datetime`` as :mod:`pastil.provenance` sees it, always at one time: the creation time is the one attribute
+    """``datetime`` as :mod:`pastil.io.provenance` sees it, always at one time: the creation time is the one attribute
     two writes of a record differ in."""
     timezone = _dt.timezone
 
@@ -61,7 +61,7 @@ class _Clock:
 @pytest.fixture(autouse=True)
 def same_stamp(monkeypatch, tmp_path):
     """A fixed creation time, and a rescue folder of the test's own."""
-    monkeypatch.setattr(pastil.provenance, "_dt", _Clock)
+    monkeypatch.setattr(pastil.io.provenance, "_dt", _Clock)
     monkeypatch.setenv(writing.RESCUE_DIR_VARIABLE, str(tmp_path / "rescue"))
 
 
@@ -71,7 +71,7 @@ def study_file(tmp_path_factory) -> Path:
     from pastil.studies import run_study
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(pastil.provenance, "_dt", _Clock)
+        patch.setattr(pastil.io.provenance, "_dt", _Clock)
         return run_study("dmp-increments", tmp_path_factory.mktemp("study"))
 
 

@@ -45,8 +45,8 @@ from pastil.gui.views import (
     stiffness_axes,
     task_view,
 )
+from pastil.io.provenance import ensure_writable
 from pastil.policy import PolicyConfig
-from pastil.provenance import ensure_writable
 from pastil.sim.world import Camera, World
 from pastil.tasks.base import Task
 
