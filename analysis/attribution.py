@@ -1,9 +1,10 @@
 """The attribution's table: the thesis's claims × configurations, and which factor flips which claim.
 
-Read from the folders of :func:`pastil.experiments.attribution.run_attribution` alone (no simulation): each configuration's
-runs are the complete run files its sweep manifest lists, plus, for a one-factor configuration, the runs of the
-(task, learner) cells its factor leaves unchanged, read from its base profile's folder (they would be bit-identical).
-Every configuration's runs go through :func:`analysis.claims.evaluate` (the scorecard's claims on run files).
+Read from the folders of :func:`pastil.experiments.attribution.run_attribution` alone (no simulation): each
+configuration's runs are the complete run files its sweep manifest lists, plus, for a one-factor configuration, the runs
+of the (task, learner) cells its factor leaves unchanged, read from its base profile's folder (they would be
+bit-identical). Every configuration's runs go through :func:`analysis.claims.evaluate` (the scorecard's claims on run
+files).
 
 A factor *flips* a claim when the verdict of its one-factor configuration is decided (supported or not) and differs
 from its base's decided verdict; when only one of the two is decided (e.g. every run of a cell failed), the factor is

@@ -93,9 +93,9 @@ def stem(number: str, kind: str = "fig") -> str:
 
 
 def expected_files(out: Path) -> list[Path]:
-    """Every file :func:`pastil.experiments.reproduce.reproduce` promises under ``out``: figures as PNG and PDF (run figures
-    in ``figures/``, the studies' in ``studies/figures/``), tables and the claims' scorecard as CSV and Markdown in
-    ``tables/``."""
+    """Every file :func:`pastil.experiments.reproduce.reproduce` promises under ``out``: figures as PNG and PDF (run
+    figures in ``figures/``, the studies' in ``studies/figures/``), tables and the claims' scorecard as CSV and Markdown
+    in ``tables/``."""
     out = Path(out)
     files = []
     for entry in GALLERY:

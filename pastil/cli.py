@@ -20,8 +20,8 @@ DEFAULT_OUT = Path("data")
 
 
 def _seeds(text: str | None, default: tuple[int, ...] | None = None) -> tuple[int, ...] | None:
-    """``--seeds`` of every command, in the syntax of :func:`pastil.experiments.sweep.grid.parse_seeds` (``0-19,3``); parsed
-    here rather than by argparse, so that a bad value is one line like every other error."""
+    """``--seeds`` of every command, in the syntax of :func:`pastil.experiments.sweep.grid.parse_seeds` (``0-19,3``);
+    parsed here rather than by argparse, so that a bad value is one line like every other error."""
     from pastil.experiments.sweep.grid import parse_seeds
 
     return default if text is None else parse_seeds(text)

@@ -63,7 +63,8 @@ def test_every_seeds_option_takes_the_sweep_syntax(tmp_path, monkeypatch):
 
     monkeypatch.setattr(pastil.experiments.sweep, "run_sweep", sweep)
     monkeypatch.setattr(pastil.run, "run_experiment", run)
-    monkeypatch.setattr(pastil.experiments.attribution, "run_attribution", lambda out, seeds, **k: seen.update(attribution=seeds))
+    monkeypatch.setattr(pastil.experiments.attribution, "run_attribution",
+                        lambda out, seeds, **k: seen.update(attribution=seeds))
     monkeypatch.setattr(analysis.attribution, "write_attribution", lambda *a: [])
     out = ["--out", str(tmp_path)]
     assert main(["sweep", "--tasks", "push", "--seeds", "0-19,3", *out]) == 0

@@ -16,7 +16,8 @@ from pastil.cli import main
 CHECK_IMPORTS = """
 import os, sys
 before = dict(os.environ)
-import pastil, pastil.run, pastil.dataset, pastil.experiments.sweep, pastil.studies, analysis, analysis.style, analysis.figures
+import pastil, pastil.run, pastil.dataset, pastil.experiments.sweep, pastil.studies
+import analysis, analysis.style, analysis.figures
 assert dict(os.environ) == before, sorted(set(os.environ.items()) ^ set(before.items()))
 import matplotlib
 assert matplotlib.rcParams._get_backend_or_none() is None, matplotlib.rcParams["backend"]  # still the user's choice

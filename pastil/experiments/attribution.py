@@ -224,7 +224,8 @@ def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT
     workers : int, optional
         Local worker processes of each sweep (default: one per core).
     force : bool
-        As :func:`pastil.experiments.sweep.run_sweep`: replace a folder's manifest of another grid (other seeds, rounds).
+        As :func:`pastil.experiments.sweep.run_sweep`: replace a folder's manifest of another grid (other seeds,
+        rounds).
     progress : callable, optional
         The sweeps' per-run progress (see :func:`pastil.experiments.sweep.run_sweep`); None for silence.
 

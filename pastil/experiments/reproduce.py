@@ -2,13 +2,13 @@
 
 The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), then,
 under each profile (ours and the thesis's by default; :mod:`pastil.config.profiles`), a sweep preset
-(:data:`pastil.experiments.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the whole
-grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
+(:data:`pastil.experiments.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the
+whole grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
 sweep's manifest at ``out/manifest.json``), the thesis profile's into ``out/profile-thesis``; a rerun resumes. Last,
 one run of ours per task is replayed as an animation (:data:`analysis.catalog.REPLAYS`, :mod:`pastil.gui.replay`).
-With ``full``, the one-factor attribution follows (:mod:`pastil.experiments.attribution`, into ``out/attribution``: hours on
-2 cores, resumable like every sweep).
+With ``full``, the one-factor attribution follows (:mod:`pastil.experiments.attribution`, into ``out/attribution``:
+hours on 2 cores, resumable like every sweep).
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ with or without a window, and an unwatched execution does no work for it at all.
   polyline (a segment per :data:`DRAW_PERIOD_S` of it), and a label of what is executing (round, ξ_nc or ξ_corr, the
   final evaluation);
 - every :data:`DRAW_PERIOD_S` of simulated time: the stiffness as three axes through the end effector
-  (:func:`pastil.gui.views.stiffness_axes`, as the replays of :mod:`pastil.gui.replay` draw them) and the teacher's force as
-  a magenta line (:func:`pastil.gui.views.force_tips`), each moved in place rather than drawn again;
+  (:func:`pastil.gui.views.stiffness_axes`, as the replays of :mod:`pastil.gui.replay` draw them) and the teacher's
+  force as a magenta line (:func:`pastil.gui.views.force_tips`), each moved in place rather than drawn again;
 - every :data:`PACE_PERIOD_S` of simulated time: a sleep, so that simulated time keeps to wall-clock time × speed
   (:class:`Pacer`).
 """
