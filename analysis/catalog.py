@@ -37,13 +37,13 @@ def _numbers(prefix: str, first: int, last: int) -> tuple[str, ...]:
 
 #: The thesis's figures that the reproduction regenerates, grouped by what draws them, in the gallery's order.
 GALLERY: tuple[Entry, ...] = (
-    Entry(("1.1", "4.1", "4.4", "4.6"), "the scenes, rendered with PyBullet's camera", "analysis/scenes.py",
+    Entry(("1.1", "4.1", "4.4", "4.6"), "the scenes, rendered with PyBullet's camera", "analysis/scene_figures.py",
           "scenes"),
     Entry(("3.1",), "ξ_ref, ξ_nc and ξ_corr of one round", "analysis/geometry.py (correction_triple)"),
-    Entry(("3.3", "3.4"), "the segments of a correction", "analysis/rules.py (fig_3_3, fig_3_4)", "rules"),
-    Entry(("3.5",), "PASTIL's rules (Table 3.1)", "analysis/rules.py (fig_3_5)", "rules"),
+    Entry(("3.3", "3.4"), "the segments of a correction", "analysis/rule_figures.py (fig_3_3, fig_3_4)", "rules"),
+    Entry(("3.5",), "PASTIL's rules (Table 3.1)", "analysis/rule_figures.py (fig_3_5)", "rules"),
     Entry(("3.6", "3.7", "D.1", "D.2", "D.3"), "HA-PASTIL's rules (Table 3.2) after each previous segment",
-          "analysis/rules.py", "rules"),
+          "analysis/rule_figures.py", "rules"),
     Entry(("4.2", "4.7", "4.8", "4.9"), "top-view schematics of Push and Policy Reuse Push from the task geometry",
           "analysis/geometry.py (schematics)"),
     Entry(("4.3", "4.5", "4.10"), "the initial reference of Push, Lift, Reuse",
@@ -59,11 +59,13 @@ GALLERY: tuple[Entry, ...] = (
           "analysis/learning.py (comparisons)"),
     Entry(("5.22",), "the learned Reuse trajectory with constant and learned stiffness",
           "analysis/learning.py (constant_stiffness_executions)"),
-    Entry(_numbers("A", 1, 5), "DMP weight increments and their effect", "analysis/dmp.py", "dmp-increments"),
-    Entry(("B.1",), "repeatability: 20 executions of one trajectory", "analysis/controller.py", "repeatability"),
-    Entry(("B.2",), "response to an impulse along X", "analysis/controller.py", "impulse"),
-    Entry(("B.3",), "executions driven by the PD oracle", "analysis/controller.py", "oracle"),
-    Entry(("C.3", "C.4"), "deviation against held force for each stiffness", "analysis/controller.py",
+    Entry(_numbers("A", 1, 5), "DMP weight increments and their effect", "analysis/increment_figures.py",
+          "dmp-increments"),
+    Entry(("B.1",), "repeatability: 20 executions of one trajectory", "analysis/controller_figures.py",
+          "repeatability"),
+    Entry(("B.2",), "response to an impulse along X", "analysis/controller_figures.py", "impulse"),
+    Entry(("B.3",), "executions driven by the PD oracle", "analysis/controller_figures.py", "oracle"),
+    Entry(("C.3", "C.4"), "deviation against held force for each stiffness", "analysis/controller_figures.py",
           "interaction-forces"),
 )
 

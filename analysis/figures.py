@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from analysis import controller, dmp, geometry, learning, push_turn, rules, scenes
+from analysis import controller_figures, geometry, increment_figures, learning, push_turn, rule_figures, scene_figures
 from pastil.dataset import check_one_configuration, study_name
 
 
@@ -34,14 +34,15 @@ def _each(*draws):
 
 #: Study name (``pastil study NAME``) -> what draws its figures from its file.
 STUDY_FIGURES = {
-    "repeatability": controller.fig_B_1,
-    "impulse": controller.fig_B_2,
-    "oracle": controller.fig_B_3,
-    "interaction-forces": _each(controller.fig_C_3, controller.fig_C_4),
-    "dmp-increments": _each(dmp.fig_A_1, dmp.fig_A_2, dmp.fig_A_3, dmp.fig_A_4, dmp.fig_A_5),
-    "rules": _each(rules.fig_3_3, rules.fig_3_4, rules.fig_3_5, rules.fig_3_6, rules.fig_3_7,
-                   rules.fig_D_1, rules.fig_D_2, rules.fig_D_3),
-    "scenes": scenes.all_figures,
+    "repeatability": controller_figures.fig_B_1,
+    "impulse": controller_figures.fig_B_2,
+    "oracle": controller_figures.fig_B_3,
+    "interaction-forces": _each(controller_figures.fig_C_3, controller_figures.fig_C_4),
+    "dmp-increments": _each(increment_figures.fig_A_1, increment_figures.fig_A_2, increment_figures.fig_A_3,
+                            increment_figures.fig_A_4, increment_figures.fig_A_5),
+    "rules": _each(rule_figures.fig_3_3, rule_figures.fig_3_4, rule_figures.fig_3_5, rule_figures.fig_3_6,
+                   rule_figures.fig_3_7, rule_figures.fig_D_1, rule_figures.fig_D_2, rule_figures.fig_D_3),
+    "scenes": scene_figures.all_figures,
 }
 
 

@@ -233,7 +233,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             table = tune(learners, tasks, list(_seeds(args.seeds, TUNING_SEEDS)), profile=args.profile,
                          assignments=args.set, rounds=args.rounds, workers=args.workers, out=args.out,
                          progress=progress)
-            _analysis("tuning").sensitivity(args.out / "tuning.csv", args.out)
+            _analysis("sensitivity").sensitivity(args.out / "tuning.csv", args.out)
     finally:
         if progress_bar is not None:
             progress_bar.close()
@@ -290,7 +290,7 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 def _cmd_attribution(args: argparse.Namespace) -> int:
     from pastil.experiments.attribution import parse_configurations, run_attribution
 
-    write_attribution = _analysis("attribution").write_attribution
+    write_attribution = _analysis("attribution_table").write_attribution
     names = parse_configurations(args.configurations)  # an unknown name fails before any work
     if not args.analyse_only:
         # its line per configuration (runs done, wall time) is the attribution's report, on stdout

@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-import analysis.attribution as attribution_analysis
+import analysis.attribution_table as attribution_analysis
 from analysis.claims import NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, Claim, Verdict
 from pastil import config as cfgmod
 from pastil.cli import main

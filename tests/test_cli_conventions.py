@@ -12,10 +12,10 @@ import types
 
 import pytest
 
-import analysis.attribution
+import analysis.attribution_table
 import analysis.figures
+import analysis.sensitivity
 import analysis.tables
-import analysis.tuning
 from pastil import __version__
 from pastil.cli import main
 from pastil.dataset import write_run
@@ -65,7 +65,7 @@ def test_every_seeds_option_takes_the_sweep_syntax(tmp_path, monkeypatch):
     monkeypatch.setattr(pastil.run, "run_experiment", run)
     monkeypatch.setattr(pastil.experiments.attribution, "run_attribution",
                         lambda out, seeds, **k: seen.update(attribution=seeds))
-    monkeypatch.setattr(analysis.attribution, "write_attribution", lambda *a: [])
+    monkeypatch.setattr(analysis.attribution_table, "write_attribution", lambda *a: [])
     out = ["--out", str(tmp_path)]
     assert main(["sweep", "--tasks", "push", "--seeds", "0-19,3", *out]) == 0
     assert main(["attribution", "--seeds", "0,5-7", *out]) == 0
@@ -96,7 +96,7 @@ def test_tune_hands_the_parsed_seeds_to_the_tuning(tmp_path, monkeypatch, capsys
     monkeypatch.setattr(pastil.experiments.tuning, "tune", tune)
     best = pd.DataFrame({"score": [0.5]}, index=pd.Index(["pastil"], name="learner"))
     monkeypatch.setattr(pastil.experiments.tuning, "best", lambda table: best)
-    monkeypatch.setattr(analysis.tuning, "sensitivity", lambda csv, out: [])
+    monkeypatch.setattr(analysis.sensitivity, "sensitivity", lambda csv, out: [])
     assert main(["tune", "--seeds", "1000-1001,1005", "--out", str(tmp_path)]) == 0
     assert seen["seeds"] == [1000, 1001, 1005]
     captured = capsys.readouterr()

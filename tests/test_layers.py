@@ -130,7 +130,7 @@ def test_the_modules_that_may_draw_exist():
     "from analysis.figures import study_figures",
     "from analysis import style",
     "def run(path):\n    from analysis.figures import study_figures\n    return study_figures(path, path.parent)",
-    "import importlib\nimportlib.import_module('analysis.tuning')",
+    "import importlib\nimportlib.import_module('analysis.sensitivity')",
     "importlib.import_module(f'analysis.{module}')",
     "__import__('analysis')",
 ])

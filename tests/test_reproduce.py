@@ -213,7 +213,7 @@ def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_
 
 @pytest.mark.parametrize("full", [False, True])
 def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp_path, monkeypatch, full):
-    import analysis.attribution
+    import analysis.attribution_table
     import pastil.experiments.attribution
     import pastil.experiments.reproduce as rep
 
@@ -224,7 +224,7 @@ def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp
     monkeypatch.setattr(rep, "_replays", lambda folder, **kw: calls.append(("replays", folder)) or [])
     monkeypatch.setattr(pastil.experiments.attribution, "run_attribution", lambda folder, **kw: calls.append(
         ("attribution", folder, kw)))
-    monkeypatch.setattr(analysis.attribution, "write_attribution", lambda folder: [folder / "attribution.md"])
+    monkeypatch.setattr(analysis.attribution_table, "write_attribution", lambda folder: [folder / "attribution.md"])
     written = reproduce(tmp_path, full=full, workers=1, rounds=2)
     seeds = 20 if full else 2  # the thesis grid's Push and Lift block, or the quick one's
     assert calls[:4] == [("studies", tmp_path / "studies"), ("profile", tmp_path, seeds),

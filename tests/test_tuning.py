@@ -197,7 +197,7 @@ def test_cli_seeds_take_the_sweep_syntax_and_the_profile(monkeypatch, tmp_path):
 
 @pytest.mark.slow
 def test_sensitivity_figure_is_written_from_the_csv_alone(fake, tmp_path):
-    from analysis.tuning import sensitivity
+    from analysis.sensitivity import sensitivity
 
     fake(_rule_learners_disagree)
     tune(["pastil", "ha-pastil", "position-only"], ["push", "lift"], [1000, 1001], out=tmp_path)
@@ -220,7 +220,7 @@ def test_the_tune_command_draws_the_figure_beside_the_csv(fake, tmp_path):
 
 
 def test_the_sensitivity_figure_skips_a_table_without_rule_learners(tmp_path, capsys):
-    from analysis.tuning import sensitivity
+    from analysis.sensitivity import sensitivity
 
     pd.DataFrame([{"learner": "mean-var", "candidate": 0, "task": "push", "seed": 1000, "final_cost": 1.0,
                    "relative_final_cost": 0.5}]).to_csv(tmp_path / "tuning.csv", index=False)

@@ -65,7 +65,7 @@ class Evidence:
         return sorted(set(self._seeds))
 
     def without_seed(self, seed: int) -> "Evidence":
-        """The same evidence without the runs of ``seed`` (a jackknife subset, :mod:`analysis.attribution`).
+        """The same evidence without the runs of ``seed`` (a jackknife subset, :mod:`analysis.attribution_table`).
 
         It shares the runs already read and filters the cost table already built, so no file is read again.
         """

@@ -10,9 +10,9 @@ Each configuration is one sweep folder ``OUT/<configuration>/`` (:func:`pastil.e
 bit-identical, complete files kept), run in sequence, the profiles first. A (task, learner) cell that a factor
 does not touch (``lift-z-rise`` outside Lift; a factor with learner-specific overrides for the other learners)
 resolves to exactly its base profile's configuration, so it is not run again: its runs are read from the base's
-folder (:mod:`analysis.attribution`), and every configuration still covers every task and learner.
+folder (:mod:`analysis.attribution_table`), and every configuration still covers every task and learner.
 
-The claims × configurations table is drawn by :func:`analysis.attribution.write_attribution` from the folders.
+The claims × configurations table is drawn by :func:`analysis.attribution_table.write_attribution` from the folders.
 """
 
 from __future__ import annotations

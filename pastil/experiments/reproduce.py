@@ -125,7 +125,7 @@ def _attribution(folder: Path, *, rounds: int | None, workers: int | None, force
     Its ``default`` and ``thesis`` columns are sweeps of their own, on the attribution's seeds, rather than the
     thesis grid's runs: every column then has the same seeds and the same cells, which the comparison needs.
     """
-    from analysis.attribution import write_attribution
+    from analysis.attribution_table import write_attribution
     from pastil.experiments.attribution import run_attribution
 
     print(f"\n== the attribution (one factor at a time) into {folder} ==", flush=True)

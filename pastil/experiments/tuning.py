@@ -28,7 +28,7 @@ scores infinity (the worst). A candidate's score for a learner is the mean over 
 
 Outputs (``tune(..., out=DIR)``): ``DIR/tuning.csv``, one row per run (learner, candidate, task, seed, profile,
 every overridden setting, round-0, final and relative cost, failure); ``DIR/best.csv``, one row per (learner,
-selection). The sensitivity figure (:func:`analysis.tuning.sensitivity`) is drawn from ``tuning.csv`` alone, by
+selection). The sensitivity figure (:func:`analysis.sensitivity.sensitivity`) is drawn from ``tuning.csv`` alone, by
 ``pastil tune``: the tuning simulates and the analysis draws, so this module never imports the analysis.
 """
 

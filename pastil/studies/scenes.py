@@ -1,7 +1,7 @@
 """Figs. 1.1, 4.1, 4.4 and 4.6: each task's scene, rendered by PyBullet's camera at its start.
 
 The images are written to ``scenes.h5`` (one uint8 dataset per view) and drawn from that file by
-:mod:`analysis.scenes`, like every other figure.
+:mod:`analysis.scene_figures`, like every other figure.
 """
 
 from __future__ import annotations
