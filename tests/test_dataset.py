@@ -9,8 +9,8 @@ import h5py
 import numpy as np
 import pytest
 
+import pastil.io.writer
 from pastil import config as cfgmod
-from pastil import dataset
 from pastil.dataset import (
     SCHEMA_VERSION,
     check_one_configuration,
@@ -187,7 +187,7 @@ def test_interrupted_write_leaves_no_file_and_its_unfinished_image_reads_as_part
         unfinished.write_bytes(group.file.id.get_file_image())
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(dataset, "_final", interrupt)
+    monkeypatch.setattr(pastil.io.writer, "_final", interrupt)
     with pytest.raises(KeyboardInterrupt):
         write_run(path, synthetic_run())
     assert not path.parent.exists()  # nothing reached the disk

@@ -28,6 +28,7 @@ import pastil.dataset
 import pastil.experiments.sweep.driver
 import pastil.experiments.sweep.executor
 import pastil.io.provenance
+import pastil.io.writer
 import pastil.run
 from pastil._util.writing import WriteError
 from pastil.cli import main
@@ -166,7 +167,7 @@ def test_the_in_memory_hdf5_file_is_byte_for_byte_the_file_hdf5_writes_to_a_disk
             yield f
             f.attrs["complete"] = True
 
-    monkeypatch.setattr(pastil.dataset, "atomic_h5", on_disk)
+    monkeypatch.setattr(pastil.io.writer, "atomic_h5", on_disk)
     disk = write_run(tmp_path / "disk.h5", record)
     assert ours.read_bytes() == disk.read_bytes()
 
