@@ -1,0 +1,44 @@
+"""``pastil study``: an appendix study: simulate, write its file, draw its figures."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pastil.cli._common import (
+    DEFAULT_OUT,
+    analysis_module,
+    check_gui,
+    command,
+    one_seed,
+    out_help,
+)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """``pastil study``: its options."""
+    from pastil.studies import STUDIES
+
+    study = command(sub, "study",
+                    "Studies: " + "; ".join(f"{k}: {v[1]}" for k, v in STUDIES.items()))
+    study.add_argument("name", help=f"one of: {', '.join(STUDIES)}, or 'all'")
+    study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies",
+                       help=out_help("output folder", DEFAULT_OUT / "studies"))
+    study.add_argument("--seed", default="0", help="seed of the study's random generator")
+    study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
+    study.add_argument("--force", action="store_true", help="overwrite existing files")
+    study.set_defaults(func=main)
+
+
+
+def main(args: argparse.Namespace) -> int:
+    from pastil.studies import STUDIES, run_study
+
+    names = list(STUDIES) if args.name == "all" else [args.name]
+    check_gui(args)
+    study_figures = analysis_module("figures").study_figures
+    for name in names:
+        path = run_study(name, args.out, seed=one_seed(args.seed), gui=args.gui, force=args.force)
+        for written in [path, *study_figures(path, args.out / "figures")]:
+            print(written)
+    return 0
