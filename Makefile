@@ -22,12 +22,12 @@ reproduce: $(VENV)/.installed
 	$(BIN)/pastil reproduce
 
 test: $(VENV)/.installed-test
-	$(BIN)/ruff check .
+	$(BIN)/ruff check . && $(BIN)/lint-imports
 	$(BIN)/python -m pytest
 
 # the fast tier for a developer's loop (under 3 minutes on 2 cores): every test not marked slow
 test-fast: $(VENV)/.installed-test
-	$(BIN)/ruff check .
+	$(BIN)/ruff check . && $(BIN)/lint-imports
 	$(BIN)/python -m pytest -m "not slow"
 
 docs: $(VENV)/.installed-test

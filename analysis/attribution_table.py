@@ -38,7 +38,7 @@ from analysis.tables import final_costs, markdown
 from pastil._util.writing import write_file
 from pastil.errors import PastilError
 from pastil.experiments.attribution import CONFIGURATIONS, parse_configurations, with_bases
-from pastil.experiments.sweep import manifest as mf
+from pastil.io import manifest as mf
 from pastil.tasks import TASKS
 
 __all__ = ["VERDICTS", "JACKKNIFE_MIN_SEEDS", "ConfigurationRuns", "configuration_runs", "jackknife", "changes",

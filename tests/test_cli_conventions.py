@@ -19,8 +19,8 @@ import analysis.tables
 from pastil import __version__
 from pastil.cli import main
 from pastil.dataset import write_run
-from pastil.experiments.sweep import manifest
 from pastil.experiments.sweep.grid import parse_seeds
+from pastil.io import manifest
 from test_dataset import synthetic_run
 
 

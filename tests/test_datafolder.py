@@ -4,7 +4,7 @@ sweep left out whole, a bad file named, the runs a manifest lists without a file
 import numpy as np
 
 from pastil.dataset import write_run, write_study
-from pastil.experiments.sweep import manifest
+from pastil.io import manifest
 from pastil.io.datafolder import find_data
 from test_dataset import synthetic_run
 

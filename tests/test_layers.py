@@ -1,7 +1,11 @@
-"""The layers only point down (the map of the layers). The analysis reads run and study files through
-:mod:`pastil.dataset` only: no module under ``analysis/`` opens an HDF5 file itself or knows how a run lies in one
-(docs/dataset.md). And the package simulates and writes files, but never draws: no module under ``pastil/`` imports
-the analysis, except the command line and the main job, which draw the figures of what they made."""
+"""What the layering contract (``.importlinter``, checked by ``lint-imports`` in ``make test``) cannot say.
+
+import-linter checks that the floors only point down, from the import statements. Two rules are finer than that:
+the analysis reads run and study files through :mod:`pastil.dataset` only, so no module under ``analysis/`` opens
+an HDF5 file itself or knows how a run lies in one (docs/dataset.md), which is a matter of attribute and key use,
+not of imports; and the package simulates and writes files but never draws, so no module under ``pastil/`` imports
+the analysis, not even through ``importlib`` (which import-linter does not see), except the command line and the
+main job, which draw the figures of what they made."""
 
 from __future__ import annotations
 
@@ -16,9 +20,9 @@ import pastil
 
 ANALYSIS = Path(analysis.__file__).resolve().parent
 PASTIL = Path(pastil.__file__).resolve().parent
-#: The modules of ``pastil/`` that may import the analysis: the command line and ``pastil reproduce`` draw the
-#: figures of the files the studies, the tuning and the sweep wrote.
-MAY_DRAW = {"cli.py", "reproduce.py"}
+#: The modules of ``pastil/`` that may import the analysis (a folder: every module in it): the command line and
+#: ``pastil reproduce`` draw the figures of the files the studies, the tuning and the sweep wrote.
+MAY_DRAW = ("cli/", "experiments/reproduce.py")
 #: Functions that import a module named by their first argument.
 IMPORTERS = {"import_module", "__import__"}
 #: What hands out an open HDF5 file (h5py itself, and pastil's checked openers).
@@ -71,7 +75,7 @@ def test_analysis_reads_through_the_dataset_module_only(path):
     "from h5py import File",
     "from pastil.dataset import costs_table, open_run",
     "from pastil.io.provenance import open_checked",
-    "from pastil import provenance\nprovenance.open_checked(path, kind='study')",
+    "from pastil.io import provenance\nprovenance.open_checked(path, kind='study')",
     "import pastil.dataset\npastil.dataset.open_run(path)",
     "task = f.attrs['task']",
     "names = g['name'].asstr()",
@@ -114,14 +118,14 @@ def analysis_imports(source: str) -> list[str]:
 
 
 @pytest.mark.parametrize("path", [p for p in sorted(PASTIL.rglob("*.py"))
-                                  if str(p.relative_to(PASTIL)) not in MAY_DRAW],
+                                  if not p.relative_to(PASTIL).as_posix().startswith(MAY_DRAW)],
                          ids=lambda p: str(p.relative_to(PASTIL)))
 def test_the_package_never_imports_the_analysis(path):
     assert analysis_imports(path.read_text()) == [], f"pastil/{path.relative_to(PASTIL)}"
 
 
 def test_the_modules_that_may_draw_exist():
-    assert all((PASTIL / name).is_file() for name in MAY_DRAW)
+    assert all((PASTIL / name).exists() for name in MAY_DRAW)
 
 
 @pytest.mark.parametrize("source", [

@@ -25,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from pastil import dataset
-    from pastil.experiments.sweep import manifest
+    from pastil.io import manifest
 
     def facts(path: Path):
         if not path.is_dir():

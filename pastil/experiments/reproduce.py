@@ -174,8 +174,8 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     from analysis.figures import all_figures
     from analysis.tables import write_tables
     from pastil.dataset import rounds_table
-    from pastil.experiments.sweep import manifest as sweep_manifest
     from pastil.experiments.sweep import run_sweep
+    from pastil.io import manifest as sweep_manifest
 
     summary = run_sweep(grid, folder, workers=workers, force=force)
     print("\n".join(summary.lines()), flush=True)

@@ -9,5 +9,6 @@ modules; a module here may change its name or shape without notice.
 - :mod:`~pastil.io.inspect`: what ``pastil inspect`` says, as text and as JSON;
 - :mod:`~pastil.io.consistency`: which settings depart from a profile, and the refusal of mixed configurations;
 - :mod:`~pastil.io.provenance`: the stamp on every file and the atomic HDF5 write;
+- :mod:`~pastil.io.manifest`: a sweep directory's index and its failures file;
 - :mod:`~pastil.io.datafolder`: what a folder of pastil data holds.
 """

@@ -14,9 +14,10 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from pastil.dataset import open_run, study_name
 from pastil.errors import PastilError
-from pastil.experiments.sweep import manifest as sweep_manifest
+from pastil.io import manifest as sweep_manifest
+from pastil.io.readers import open_run
+from pastil.io.studies import study_name
 
 __all__ = ["DataFolder", "find_data"]
 

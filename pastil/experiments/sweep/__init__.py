@@ -1,7 +1,8 @@
 """Sweeps: a grid of learning runs on all local cores or a Dask cluster, resumable, bit-identical either way.
 
-``grid`` (what to run, presets), ``executor`` (where: process pool or Dask, the worker function), ``manifest``
-(the sweep directory's index), ``driver`` (submit, write results as they arrive, resume, Ctrl-C).
+``grid`` (what to run, presets), ``executor`` (where: process pool or Dask, the worker function), ``driver``
+(submit, write results as they arrive, resume, Ctrl-C); the sweep directory's index, a file like any other, is
+:mod:`pastil.io.manifest`.
 
 Examples
 --------

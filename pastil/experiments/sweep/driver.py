@@ -26,9 +26,9 @@ import h5py
 from pastil._util.writing import WriteError, remove_stale_partials
 from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError
-from pastil.experiments.sweep import manifest as mf
 from pastil.experiments.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
 from pastil.experiments.sweep.grid import Grid, RunSpec, resolve_runs
+from pastil.io import manifest as mf
 
 __all__ = ["Summary", "Progress", "run_sweep", "RUNS"]
 
