@@ -1,40 +1,8 @@
-r"""A person as the teacher: ``pastil teach TASK --learner NAME`` runs Algorithm 1 in PyBullet's window with a
-person's corrections instead of the oracle's, the user study that Appendix G could not make.
-
-Each round the robot executes ξ_nc; the person says "go" (SPACE); the same reference executes again (ξ_corr) while
-the person pushes the end effector; the person accepts the correction (SPACE: the learner updates the policy) or
-redoes it (R: ξ_corr again, from the same policy). P pauses (the simulation waits), Q stops.
-
-The force. The person drags with the left mouse button: a handle follows the mouse on the plane through the end
-effector that faces the camera (the mouse's pixel unprojected through the window camera's view and projection
-matrices, :func:`pixel_ray`), and a spring-damper between the handle and the end effector pushes it, the oracle's
-law (:func:`pastil.tasks.oracles.pd_force`) with the handle as its moving target:
-
-.. math:: f = \operatorname{sat}_{f_{max}}\big(K\,(h - x) + D\,P\,(\dot h - \dot x)\big), \qquad P = I - n n^\top
-
-where :math:`n` is the camera's viewing direction: a mouse moves the handle only in the plane of the screen, so the
-person neither pushes nor brakes the robot along the line of sight. The norm is capped at the safe human force of
-Appendix C, :math:`f_{max}` = 148.5 N. The keyboard is the fallback of Appendix G.1: while the mouse is not dragging,
-the arrows push right, left, away and toward as seen on the screen (horizontally), Page Up and Page Down up and
-down, with a magnitude that M switches. PyBullet's own mouse picking stays off (:class:`pastil.sim.world.GuiWindow`):
-the force it applies is nowhere to be read. This force is what the teacher's force field returns
-(:mod:`pastil.teachers`), so it is applied and logged exactly as the oracle's is (the round's ``oracle_force``).
-
-What is kept. After every accepted round the run file is rewritten, atomically, as the complete run of the rounds
-accepted so far: its final evaluation is the current policy executed without the teacher (headless, in about a
-second) under the draws an ordinary run of that many rounds makes, and its ``rounds`` setting is that many. So a
-stop (Q), a pause, Ctrl-C or a closed window never loses an accepted round, and every analysis reads the file as an
-oracle run's; a correction not yet accepted is not kept. The file records the teacher as ``human`` and the
-teacher's settings as ``teacher_config``.
-
-The person's input comes through an event source (:class:`EventSource`): :class:`GuiEvents` reads the window's mouse,
-keys and camera; tests and scripted studies give their own, and the session then runs without a window, in DIRECT
-mode, with the same data.
-"""
+"""The teaching session: Algorithm 1 round by round at the window, the person's go, redo, pause and stop, and the
+run file rewritten after every accepted round."""
 
 from __future__ import annotations
 
-import collections
 import contextlib
 import dataclasses
 import math
@@ -44,7 +12,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Mapping, Protocol, Sequence
+from typing import Callable
 
 import numpy as np
 
@@ -52,279 +20,34 @@ from pastil import config as cfgmod
 from pastil.config.run_config import RunConfig, resolve_config
 from pastil.dataset import read_run, same_config, write_run
 from pastil.errors import PastilError, UnstableSimulationError
+from pastil.gui.teach.input import (
+    GO_KEY,
+    HANDLE_HALF_M,
+    HANDLE_RGB,
+    KEYS_ABOVE_TARGET_M,
+    MAGNITUDE_KEY,
+    PAUSE_KEY,
+    POLL_PERIOD_S,
+    REDO_KEY,
+    SPRING_RGB,
+    STATUS_ABOVE_TARGET_M,
+    STOP_KEY,
+    WAIT_PERIOD_S,
+    EventSource,
+    GuiEvents,
+    PersonInput,
+)
+from pastil.gui.teach.teacher import HumanTeacher, HumanTeacherConfig
 from pastil.gui.viewer import DRAW_PERIOD_S, Pacer, Viewer, check_speed
 from pastil.gui.views import task_view
 from pastil.learning import make_learner
 from pastil.records import RunRecord
 from pastil.run import check_output, check_seed, run_experiment, run_file_name
-from pastil.sim.world import Camera, GuiWindow, SimulatorError, p, require_display
-from pastil.tasks.oracles import PDGains, pd_force
-from pastil.teachers import HUMAN, RoundView
-
-__all__ = ["TEACHER", "POLL_PERIOD_S", "EventSource", "GuiEvents", "PersonInput", "HumanTeacherConfig",
-           "HumanTeacher", "TeachingSession", "Taught", "pixel_ray", "plane_point", "viewing_direction",
-           "screen_axes", "as_taught", "check_display", "check_start", "teach"]
+from pastil.sim.world import GuiWindow, SimulatorError, require_display
+from pastil.teachers import HUMAN
 
 #: The name a taught run file records as its teacher.
 TEACHER = HUMAN
-#: Simulated time between two looks at the person's mouse and keys, s: finer than the window's frames (~60 Hz).
-POLL_PERIOD_S = 0.01
-#: Wall-clock time between two looks while the session waits for a key, s.
-WAIT_PERIOD_S = 0.02
-
-# PyBullet's encoding of input events (getMouseEvents, getKeyboardEvents), which every event source speaks.
-MOUSE_MOVE, MOUSE_BUTTON = 1, 2
-LEFT_BUTTON = 0
-KEY_IS_DOWN, KEY_WAS_TRIGGERED, KEY_WAS_RELEASED = p.KEY_IS_DOWN, p.KEY_WAS_TRIGGERED, p.KEY_WAS_RELEASED
-
-GO_KEY, REDO_KEY, PAUSE_KEY, STOP_KEY, MAGNITUDE_KEY = ord(" "), ord("r"), ord("p"), ord("q"), ord("m")
-#: The keyboard's pushes: key -> direction in :func:`screen_axes` (right, away from the viewer, up).
-PUSH_KEYS = {
-    p.B3G_RIGHT_ARROW: (1.0, 0.0, 0.0), p.B3G_LEFT_ARROW: (-1.0, 0.0, 0.0),
-    p.B3G_UP_ARROW: (0.0, 1.0, 0.0), p.B3G_DOWN_ARROW: (0.0, -1.0, 0.0),
-    p.B3G_PAGE_UP: (0.0, 0.0, 1.0), p.B3G_PAGE_DOWN: (0.0, 0.0, -1.0),
-}
-
-#: The handle (a cross of this half-size, m) and the spring to it, as drawn in the window.
-HANDLE_HALF_M = 0.015
-HANDLE_RGB, SPRING_RGB = (255, 120, 0), (90, 90, 90)
-#: Where the session's two lines of text are written, above the task's camera target, m.
-STATUS_ABOVE_TARGET_M, KEYS_ABOVE_TARGET_M = 0.29, 0.24
-
-
-# -- geometry: the mouse's pixel in the world ----------------------------------------------------------------------
-
-def pixel_ray(camera: Camera, pixel_px) -> tuple[np.ndarray, np.ndarray]:
-    """The ray through an image point of ``camera``: its origin on the near plane (3,) m and unit direction (3,).
-
-    ``pixel_px`` is (column, row) from the image's top-left corner, as PyBullet's mouse events and
-    :meth:`pastil.sim.world.Camera.pixels` give it; the normalised device coordinates of both ends of the pixel's
-    depth range are carried back to the world through the inverse of projection × view.
-    """
-    column, row = pixel_px
-    x_ndc, y_ndc = 2.0 * column / camera.width - 1.0, 1.0 - 2.0 * row / camera.height
-    to_world = np.linalg.inv(camera.projection @ camera.view)
-    near, far = (to_world @ np.array([x_ndc, y_ndc, z_ndc, 1.0]) for z_ndc in (-1.0, 1.0))
-    near, far = near[:3] / near[3], far[:3] / far[3]
-    return near, (far - near) / np.linalg.norm(far - near)
-
-
-def viewing_direction(camera: Camera) -> np.ndarray:
-    """The direction the camera looks along, (3,) unit, world frame: the eye's -z axis."""
-    return -camera.view[2, :3]
-
-
-def plane_point(ray: tuple[np.ndarray, np.ndarray], through_m: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """Where ``ray`` (origin, direction) meets the plane through ``through_m`` (3,) m with ``normal`` (3,)."""
-    origin, direction = ray
-    return origin + direction * (normal @ (through_m - origin)) / (normal @ direction)
-
-
-def screen_axes(camera: Camera) -> np.ndarray:
-    """The keyboard's axes as seen through ``camera``, rows (3, 3): right on the screen and away from the viewer,
-    both horizontal, and world up. The camera has no roll, so its right axis (the eye's x) is horizontal."""
-    right = camera.view[0, :3] * [1.0, 1.0, 0.0]
-    right /= np.linalg.norm(right)
-    up = np.array([0.0, 0.0, 1.0])
-    return np.stack([right, np.cross(up, right), up])
-
-
-# -- the person's input ----------------------------------------------------------------------------------------
-
-class EventSource(Protocol):
-    """Where a person's input comes from, in PyBullet's encoding: :class:`GuiEvents` in the window, a script in
-    the tests."""
-
-    def mouse_events(self) -> Sequence[tuple[int, float, float, int, int]]:
-        """The mouse events since the last call, as ``p.getMouseEvents``: ``(kind, x_px, y_px, button, state)``
-        with kind 1 a move and 2 a button (0 the left one), state bits as the keys'."""
-
-    def key_events(self) -> Mapping[int, int]:
-        """The keys down or changed since the last call, as ``p.getKeyboardEvents``: key code -> state bits
-        (1 down, 2 pressed now, 4 released now)."""
-
-    def camera(self) -> Camera:
-        """The camera the person looks through; the mouse's pixels are its image's."""
-
-
-class GuiEvents:
-    """The person at a :class:`pastil.sim.world.GuiWindow`: its mouse, keys and camera.
-
-    PyBullet's own keyboard shortcuts (w: wireframe, s: shadows, ...) are turned off, so that a key does only what
-    the session says.
-    """
-
-    def __init__(self, window: GuiWindow):
-        self.client = window.client
-        p.configureDebugVisualizer(p.COV_ENABLE_KEYBOARD_SHORTCUTS, 0, physicsClientId=self.client)
-
-    def mouse_events(self):
-        return p.getMouseEvents(physicsClientId=self.client)
-
-    def key_events(self):
-        return p.getKeyboardEvents(physicsClientId=self.client)
-
-    def camera(self) -> Camera:
-        width, height, view, projection = p.getDebugVisualizerCamera(physicsClientId=self.client)[:4]
-        # column-major OpenGL matrices, as World.camera reads them
-        return Camera(np.reshape(view, (4, 4), order="F"), np.reshape(projection, (4, 4), order="F"), int(width),
-                      int(height))
-
-
-class PersonInput:
-    """What the person is doing, as of the last :meth:`poll` of an event source.
-
-    Attributes
-    ----------
-    dragging : bool
-        The left mouse button holds the handle.
-    ray : (ndarray (3,), ndarray (3,)) or None
-        The ray through the mouse's pixel (:func:`pixel_ray`), None before the mouse was seen.
-    viewing_direction : ndarray, shape (3,)
-        The camera's (:func:`viewing_direction`).
-    axes : ndarray, shape (3, 3)
-        The keyboard's axes (:func:`screen_axes`).
-    held : frozenset of int
-        The keys down.
-    polls : int
-        How many polls were made: a new value is a new look at the person.
-    """
-
-    def __init__(self, events: EventSource):
-        self.events = events
-        self.dragging = False
-        self.ray = None
-        self.viewing_direction = np.array([1.0, 0.0, 0.0])
-        self.axes = np.eye(3)
-        self.held: frozenset[int] = frozenset()
-        self.polls = 0
-        self._cursor_px = None
-        self._pressed: set[int] = set()
-
-    def poll(self) -> None:
-        """Read the events since the last poll and the camera."""
-        for kind, x_px, y_px, button, state in self.events.mouse_events():
-            self._cursor_px = (x_px, y_px)
-            if kind == MOUSE_BUTTON and button == LEFT_BUTTON:
-                if state & KEY_WAS_TRIGGERED:
-                    self.dragging = True
-                elif state & KEY_WAS_RELEASED:
-                    self.dragging = False
-        keys = self.events.key_events()
-        self.held = frozenset(key for key, state in keys.items() if state & KEY_IS_DOWN)
-        self._pressed |= {key for key, state in keys.items() if state & KEY_WAS_TRIGGERED}
-        camera = self.events.camera()
-        self.viewing_direction, self.axes = viewing_direction(camera), screen_axes(camera)
-        if self._cursor_px is not None:
-            self.ray = pixel_ray(camera, self._cursor_px)
-        self.polls += 1
-
-    def take(self, key: int) -> bool:
-        """Whether ``key`` was pressed since it was last taken (or forgotten); it is taken."""
-        if key in self._pressed:
-            self._pressed.discard(key)
-            return True
-        return False
-
-    def forget(self) -> None:
-        """Forget the keys pressed so far: a key counts in the step of the session it was pressed in (a second
-        SPACE to start a correction must not also accept it)."""
-        self._pressed.clear()
-
-
-# -- the teacher -------------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class HumanTeacherConfig:
-    """How a person's mouse and keys become the force on the end effector.
-
-    Attributes
-    ----------
-    handle : PDGains
-        The spring-damper between the handle and the end effector, and its cap: by default the Push oracle's gains
-        (300 N/m, 120 N·s/m), so that a person pulls as hard per centimetre as the oracle, and the safe human
-        force of Appendix C, 148.5 N.
-    handle_velocity_window_s : float
-        The handle's velocity is its displacement over this long, s: the mouse moves in steps of a window's frame
-        (~17 ms), whose differences would make the damper jerk.
-    key_forces_n : tuple of float
-        The keyboard's magnitudes, N, each within the cap; M switches to the next, the first at the start.
-    """
-
-    handle: PDGains = PDGains()
-    handle_velocity_window_s: float = 0.05
-    key_forces_n: tuple[float, ...] = (10.0, 30.0, 100.0)
-
-    def __post_init__(self):
-        if not self.handle_velocity_window_s >= POLL_PERIOD_S:
-            raise ValueError(f"handle_velocity_window_s must be >= {POLL_PERIOD_S} s (one poll), got "
-                             f"{self.handle_velocity_window_s!r}")
-        if not self.key_forces_n or not all(0.0 < f <= self.handle.max_force_n for f in self.key_forces_n):
-            raise ValueError(f"key_forces_n must be forces in (0, {self.handle.max_force_n:g}] N, got "
-                             f"{self.key_forces_n!r}")
-
-
-class HumanTeacher:
-    """A person correcting through :class:`PersonInput`: the mouse's handle, or else the keyboard
-    (:class:`pastil.teachers.Teacher`).
-
-    Attributes
-    ----------
-    handle_m : ndarray (3,) or None
-        Where the handle was at the last control step, None when the mouse does not drag it.
-    """
-
-    def __init__(self, person: PersonInput, config: HumanTeacherConfig | None = None):
-        self.person = person
-        self.config = config or HumanTeacherConfig()
-        self.handle_m = None
-        self._magnitude = 0
-        self._seen = -1
-        self._samples: collections.deque = collections.deque(
-            maxlen=int(round(self.config.handle_velocity_window_s / POLL_PERIOD_S)) + 1)
-
-    @property
-    def key_force_n(self) -> float:
-        """The keyboard's magnitude now, N."""
-        return self.config.key_forces_n[self._magnitude]
-
-    def next_magnitude(self) -> None:
-        """Switch the keyboard to its next magnitude (after the last, the first)."""
-        self._magnitude = (self._magnitude + 1) % len(self.config.key_forces_n)
-
-    def correction(self, task, view: RoundView):
-        """The person's force field for the round (the same for every round: the person sees it in the window)."""
-        self.let_go()
-        return self.force
-
-    def let_go(self) -> None:
-        """No handle until the mouse drags again."""
-        self.handle_m = None
-        self._samples.clear()
-
-    def force(self, t_s: float, position_m: np.ndarray, velocity_m_per_s: np.ndarray) -> np.ndarray:
-        """The force (3,) N on the end effector at ``position_m`` moving at ``velocity_m_per_s``, at ``t_s``."""
-        person = self.person
-        if not (person.dragging and person.ray is not None):
-            self.let_go()
-            pushes = [PUSH_KEYS[key] for key in person.held if key in PUSH_KEYS]
-            direction = np.sum(pushes, axis=0) @ person.axes if pushes else np.zeros(3)
-            norm = np.linalg.norm(direction)
-            # keys pushing two ways at once push diagonally at the same magnitude; opposite keys cancel
-            return self.key_force_n * direction / norm if norm > 1e-9 else np.zeros(3)
-        normal = person.viewing_direction
-        handle = plane_point(person.ray, position_m, normal)
-        if person.polls != self._seen:  # a new look at the mouse: a point of the handle's path
-            self._seen = person.polls
-            self._samples.append((t_s, handle))
-        (t_then, then), (t_now, now) = self._samples[0], self._samples[-1]
-        handle_velocity = (now - then) / (t_now - t_then) if t_now > t_then else np.zeros(3)
-        # the damper acts in the plane of the screen only: the target's velocity along the line of sight is the
-        # end effector's own
-        along = normal @ velocity_m_per_s
-        target_velocity = handle_velocity - (normal @ handle_velocity) * normal + along * normal
-        self.handle_m = handle
-        return pd_force(self.config.handle, handle, target_velocity, position_m, velocity_m_per_s)
 
 
 # -- the session ------------------------------------------------------------------------------------------------
