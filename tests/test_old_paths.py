@@ -30,8 +30,10 @@ def test_an_old_path_imports_warns_and_is_the_module_at_its_new_path(old):
 
 def test_an_old_package_s_modules_follow_it_and_are_not_loaded_twice():
     _forget("pastil.sweep")
-    with pytest.warns(DeprecationWarning, match="pastil.sweep.grid moved to pastil.experiments.sweep.grid"):
+    with pytest.warns(DeprecationWarning) as caught:
         from pastil.sweep.grid import Grid
+    assert [str(w.message).split(";")[0] for w in caught] == [
+        "pastil.sweep moved to pastil.experiments.sweep", "pastil.sweep.grid moved to pastil.experiments.sweep.grid"]
     from pastil.experiments.sweep.grid import Grid as new_grid
     assert Grid is new_grid
 
