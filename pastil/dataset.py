@@ -18,6 +18,7 @@ from pastil.io.consistency import (
     read_configuration,
     same_config,
 )
+from pastil.io.frames import costs_table, rounds_table
 from pastil.io.inspect import folder_summary, folder_summary_data, summary, summary_data
 from pastil.io.readers import (
     open_run,
@@ -32,7 +33,6 @@ from pastil.io.readers import (
 )
 from pastil.io.schema import JOINT_UNITS, JOINTS_SINCE_VERSION, KIND, POSE_UNITS, SCHEMA_VERSION
 from pastil.io.studies import StudyData, read_study, study_name, write_study
-from pastil.io.tables import costs_table, rounds_table
 from pastil.io.writer import write_run
 
 __all__ = ["SCHEMA_VERSION", "JOINTS_SINCE_VERSION", "KIND", "write_run", "read_run", "open_run", "read_schema_version",

@@ -8,8 +8,8 @@ from typing import Any, Mapping
 
 from pastil.errors import DataFileError
 from pastil.io.consistency import changed_settings
+from pastil.io.frames import costs_table
 from pastil.io.readers import open_run, read_run
-from pastil.io.tables import costs_table
 from pastil.records import FinalRecord
 
 
