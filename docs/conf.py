@@ -40,5 +40,15 @@ napoleon_use_ivar = True
 # attribution/ and tuning/ hold generated tables kept beside results.md, not pages of the site.
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv", "attribution", "tuning"]
 source_suffix = {".md": "myst-nb"}
-html_theme = "alabaster"
+html_theme = "pydata_sphinx_theme"
 html_title = "pastil"
+templates_path = ["_templates"]
+html_theme_options = {
+    # Fourteen top-level pages with long titles do not fit a header bar; they are in the sidebar instead.
+    "navbar_center": [],
+    "show_toc_level": 2,
+}
+html_sidebars = {"**": ["site-nav"]}
+html_static_path = ["_static"]
+html_css_files = ["pastil.css"]
+
