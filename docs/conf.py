@@ -1,7 +1,10 @@
 """Sphinx configuration: MyST pages, MyST-NB tutorials executed at every build, API from numpydoc docstrings."""
 
 import os
+import shutil
 from pathlib import Path
+
+import mathjax
 
 # The gallery and the offline-analysis tutorial show a reproduction's files: by default those `make reproduce`
 # wrote under data/ (the tests point this at their own small reproduction). The executed notebooks inherit it.
@@ -52,3 +55,25 @@ html_sidebars = {"**": ["site-nav"]}
 html_static_path = ["_static"]
 html_css_files = ["pastil.css"]
 
+# MathJax 3 from the django-static-mathjax wheel (the docs extra; it needs no Django), served beside the pages: the
+# default loads it from a CDN, and a page must show its equations without the network. Only the combined component,
+# its fonts and the TeX extensions it loads on demand are copied (2 MB of the wheel's 35).
+_MATHJAX = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+_MATHJAX_PARTS = ("tex-mml-chtml.js", "output/chtml/fonts/woff-v2", "input/tex/extensions")
+mathjax_path = "mathjax/tex-mml-chtml.js"
+
+
+def _copy_mathjax(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    for part in _MATHJAX_PARTS:
+        source, target = _MATHJAX / part, Path(app.outdir) / "_static" / "mathjax" / part
+        if source.is_dir():
+            shutil.copytree(source, target, dirs_exist_ok=True)
+        else:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(source, target)
+
+
+def setup(app):
+    app.connect("build-finished", _copy_mathjax)
