@@ -81,3 +81,35 @@ def test_the_dask_tutorial_finds_its_runs_identical_to_the_pool_s(html):
     assert "a Dask LocalCluster of 2 worker processes: 2 done" in text
     found = re.findall(r"_seed000\.h5: (\d+) datasets, identical: (\w+)", text)
     assert len(found) == 2 and all(int(n) > 20 and same == "True" for n, same in found), found
+
+
+def _scrolls_sideways(css, selector):
+    """Whether a rule for `selector` (one of a rule's comma-separated selectors) lets it scroll horizontally."""
+    for selectors, body in re.findall(r"([^{}]+)\{([^{}]*)\}", css):
+        if selector in (s.strip() for s in selectors.split(",")) and re.search(r"overflow(-x)?:\s*(auto|scroll)", body):
+            return True
+    return False
+
+
+def test_code_outputs_and_wide_tables_scroll_instead_of_being_cut(html):
+    # issue 24: at 1280 px the Push tutorial's first cell was cut at about 80 characters, with no scrollbar
+    page = html / "tutorials" / "push_rounds.html"
+    text = page.read_text()
+    links = [tag for tag in re.findall(r"<link[^>]*>", text) if 'rel="stylesheet"' in tag]
+    css = "".join((page.parent / re.search(r'href="([^"?]+)', tag)[1]).read_text() for tag in links)
+    assert _scrolls_sideways(css, "pre") and _scrolls_sideways(css, "div.cell_output .output")
+    assert 'class="cell_output' in text
+    results = (html / "results.html").read_text()  # its tables have up to ten columns
+    assert results.count("<table") == results.count('<div class="pst-scrollable-table-container">') > 10
+    assert _scrolls_sideways(css, ".pst-scrollable-table-container")
+
+
+def test_pages_load_nothing_from_the_network(html):
+    # MathJax came from a CDN: offline, the API page showed raw TeX
+    for page in html.rglob("*.html"):
+        tags = re.findall(r"<(?:script|link|img)[^>]*>", page.read_text())
+        assert not [t for t in tags if re.search(r'(?:src|href)="(?:https?:)?//', t)], page
+    for css in (html / "_static").rglob("*.css"):  # fonts and imports
+        assert not re.search(r"(?:url\(|@import)\s*['\"]?(?:https?:)?//", css.read_text()), css
+    assert '<script defer="defer" src="_static/mathjax/tex-mml-chtml.js">' in (html / "api.html").read_text()
+    assert (html / "_static" / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2").is_dir()
