@@ -1,8 +1,32 @@
-"""Exceptions that the command line turns into one-line messages and a non-zero exit."""
+"""Exceptions that the command line turns into one-line messages and a non-zero exit.
+
+A :class:`PastilError` is the user's to fix (a setting, a name, a file, the machine); any other exception is a bug
+of pastil's, which the command line shows with its traceback.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
 
 
 class PastilError(Exception):
     """Base class of every error pastil reports to its user without a traceback."""
+
+
+class ConfigError(PastilError, ValueError):
+    """A setting, a name (task, learner, variant, profile, teacher, study, ...), an option or a grid that pastil does
+    not accept; the message says what was expected and what came.
+
+    Also a :class:`ValueError`, which is what these checks raised before it existed and what Python code calling
+    pastil (``except ValueError``) still catches.
+    """
+
+
+class DemonstrationError(PastilError, ValueError):
+    """A demonstration a policy cannot be fitted to (a task's, a plugin's or one given to
+    :meth:`pastil.policy.Policy.from_demonstration`): too few samples, times not increasing, another shape, or NaN
+    or inf in it. A :class:`ValueError` too, as :class:`ConfigError` is."""
 
 
 class UnstableSimulationError(PastilError):
@@ -32,6 +56,29 @@ class OutputExistsError(PastilError):
 
 class NoDisplayError(PastilError):
     """The GUI was asked for on a machine without a display it can open."""
+
+
+class WriteError(PastilError):
+    """A file could not be written: its path, the cause (``"no space left on device"``) and what is kept
+    (:mod:`pastil._util.writing`, the one way pastil writes a file).
+
+    Parameters
+    ----------
+    path : path
+        The file that could not be written.
+    cause : str
+        Why, in the words of the operating system.
+    kept : str
+        What is kept, and where (the message's last part).
+    """
+
+    def __init__(self, path: str | os.PathLike, cause: str, kept: str):
+        self.path, self.cause, self.kept = Path(path), cause, kept
+        super().__init__(f"{cause} writing {self.path}; {kept}")
+
+    def keeping(self, more: str) -> WriteError:
+        """The same failure with ``more`` said about what is kept (a caller knows what else its work left)."""
+        return WriteError(self.path, self.cause, f"{self.kept}; {more}")
 
 
 class MissingDependencyError(PastilError):

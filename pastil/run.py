@@ -24,7 +24,7 @@ from pastil import config as cfgmod
 from pastil.config.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.dataset import write_run
 from pastil.episode import EpisodeRecord, execute
-from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
+from pastil.errors import ConfigError, OutputExistsError, PastilError, UnstableSimulationError
 from pastil.gui.viewer import Viewer, check_speed
 from pastil.io.provenance import ensure_writable
 from pastil.learning import SEGMENT_NAMES, make_learner
@@ -80,7 +80,7 @@ def _body_extras(task, ex: EpisodeRecord, suffix: str) -> dict[str, np.ndarray]:
 def check_seed(seed) -> None:
     """Refuse a seed that is not a non-negative integer."""
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
 
 
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",

@@ -25,6 +25,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.plugins import Registry
 
 __all__ = ["ForceField", "RoundView", "Teacher", "OracleConfig", "OracleTeacher", "TEACHERS", "HUMAN", "make_teacher"]
@@ -93,10 +94,10 @@ def make_teacher(name: str) -> Teacher:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         No teacher of that name (the message lists the registered ones).
     """
     if name not in TEACHERS:
-        raise ValueError(f"unknown teacher {name!r}; expected one of: {', '.join(TEACHERS)}")
+        raise ConfigError(f"unknown teacher {name!r}; expected one of: {', '.join(TEACHERS)}")
     cls, config = TEACHERS[name]
     return cls(config())

@@ -19,6 +19,7 @@ import analysis.tables
 from pastil import __version__
 from pastil.cli import main
 from pastil.dataset import write_run
+from pastil.errors import PastilError
 from pastil.experiments.sweep.grid import parse_seeds
 from pastil.io import manifest
 from test_dataset import synthetic_run
@@ -169,7 +170,7 @@ def test_a_runs_progress_bar_is_drawn_on_a_terminal_or_in_a_notebook_not_in_a_pi
     def fake_run_to_file(*args, progress=None, **kwargs):  # three executions announced, no simulation
         for stage, i in (("nc", 0), ("corr", 0), ("final", 1)):
             progress(stage, i, 1)
-        raise ValueError("stopped after the progress")
+        raise PastilError("stopped after the progress")
 
     monkeypatch.setattr(run_module, "run_to_file", fake_run_to_file)
     stream = _Terminal() if where == "terminal" else io.StringIO()

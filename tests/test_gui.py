@@ -15,9 +15,10 @@ import pastil.sim.world as world_module
 from pastil.cli import main
 from pastil.errors import NoDisplayError, PastilError
 from pastil.gui.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
-from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, TASK_VIEWS, stiffness_axes
+from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, stiffness_axes
 from pastil.run import resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
+from pastil.tasks.lift import LiftTask
 
 
 @pytest.mark.parametrize("display", [None, ":4242"])  # unset, and a display no server answers
@@ -201,7 +202,7 @@ def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the
     with Viewer(speed=0) as viewer:
         watched = run_experiment("lift", "pastil", cfg, seed=0, viewer=viewer)
         with World() as headless:  # the camera the window's is: the task's view
-            expected = headless.camera(*TASK_VIEWS["lift"]).view
+            expected = headless.camera(*LiftTask.camera_view).view
         np.testing.assert_allclose(viewer.window.view(), expected, atol=1e-5)
     assert calls["connect"].count(world_module.p.GUI) == 1
     assert calls["resetSimulation"] == 3  # round 0's xi_nc and xi_corr, and the final execution, in that window

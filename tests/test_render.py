@@ -17,10 +17,13 @@ import pastil.gui.replay
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
 from pastil.gui.replay import PANEL_HEIGHT, PANEL_WIDTH, frames, read_replay
-from pastil.gui.views import REFERENCE_RGB, TASK_VIEWS
+from pastil.gui.views import REFERENCE_RGB, task_view
 from pastil.run import resolve_config, run_experiment, run_file_name
 from pastil.sim.rotations import pose_from_position_quat
 from pastil.sim.world import World
+from pastil.tasks import TASKS
+from pastil.tasks.base import DEFAULT_CAMERA_VIEW
+from pastil.tasks.push import PushConfig, PushTask
 from test_dataset import as_schema_2
 
 SCHEMA_1 = Path(__file__).parent / "data" / "schema1_lift_ha-pastil.h5"
@@ -68,7 +71,7 @@ def test_the_reference_is_drawn_where_the_camera_projects_it_and_the_camera_agre
     assert len(first) == 1 and first[0].size == (PANEL_WIDTH, PANEL_HEIGHT)
     image = np.asarray(first[0])
     with World() as world:
-        camera = world.camera(*TASK_VIEWS["push"], PANEL_WIDTH, PANEL_HEIGHT)
+        camera = world.camera(*PushTask.camera_view, PANEL_WIDTH, PANEL_HEIGHT)
     projected = camera.pixels(replay.reference_m)
     # the reference's colour between the caption and the legend lies on the projected line, and along all of it
     rows, cols = np.nonzero(np.all(image == REFERENCE_RGB, axis=2))
@@ -82,6 +85,45 @@ def test_the_reference_is_drawn_where_the_camera_projects_it_and_the_camera_agre
     top = camera.pixels(replay.bodies["cube"][0] + [0.0, 0.0, 0.09])[0]
     r, g, b = image[int(top[1]), int(top[0])].astype(int)
     assert g > r + 40 and g > b + 40, (r, g, b)
+
+
+class _LowPush(PushTask):
+    """A plugin's task: Push seen from low and close, by its own camera."""
+
+    name = "low-push"
+    camera_view = ((0.6, 0.1, 0.3), 0.7, 20.0, -10.0)
+
+
+class _NoCamera:
+    """A plugin's task that declares no camera (the protocol's other members do not matter here)."""
+
+    name = "no-camera"
+
+
+def test_the_built_in_tasks_keep_their_views_and_a_task_without_one_gets_the_default(monkeypatch):
+    # the views of before the tasks declared them (gui/views.py's table), which the replays' frames depend on
+    assert {name: task_view(name) for name in ("push", "lift", "reuse")} == {
+        "push": ((0.6, 0.0, 0.4), 1.1, 60.0, -30.0),
+        "lift": ((0.45, 0.0, 0.4), 1.0, 45.0, -25.0),
+        "reuse": ((0.6, 0.0, 0.45), 1.2, 90.0, -40.0),
+    }
+    monkeypatch.setitem(TASKS, "no-camera", (_NoCamera, PushConfig))
+    assert task_view("no-camera") == DEFAULT_CAMERA_VIEW == ((0.5, 0.0, 0.4), 1.3, 60.0, -30.0)
+    assert task_view("not-installed") == DEFAULT_CAMERA_VIEW
+
+
+def test_a_plugin_task_is_rendered_through_its_own_camera(short_run, monkeypatch):
+    path, _ = short_run
+    monkeypatch.setitem(TASKS, _LowPush.name, (_LowPush, PushConfig))
+    replay = read_replay(path, "nc", 0)
+    replay = dataclasses.replace(replay, t_s=replay.t_s[:1])
+    aimed = []
+    camera = World.camera
+    monkeypatch.setattr(World, "camera", lambda self, *view: aimed.append(view[:4]) or camera(self, *view))
+    plugin = frames(dataclasses.replace(replay, task=_LowPush(replay.task.config)))
+    push = frames(replay)
+    assert aimed == [_LowPush.camera_view, PushTask.camera_view]
+    assert np.asarray(plugin[0]).tobytes() != np.asarray(push[0]).tobytes()
 
 
 def test_render_writes_a_gif_of_ten_frames_a_second_beside_the_run_file(short_run, capsys):

@@ -60,7 +60,7 @@ def test_the_task_checker_lists_what_it_finds_before_simulating():
         "cost_ranges['c_t'] = (1.0, 0.0) is not a finite (low, high) with low <= high",
         "nominal_orientation_xyzw (0.0, 0.0, 0.0, 2.0) is not a unit quaternion (x, y, z, w)",
     )
-    with pytest.raises(CheckError, match="could not be built from its configuration: ValueError: duration_s"):
+    with pytest.raises(CheckError, match="could not be built from its configuration: ConfigError: duration_s"):
         check_task("push", duration_s=1.0)
 
 

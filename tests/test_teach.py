@@ -8,6 +8,7 @@ The person is a script of PyBullet's input events, and the sessions run in DIREC
 from __future__ import annotations
 
 import time
+import types
 
 import numpy as np
 import pytest
@@ -28,9 +29,11 @@ from pastil.gui.teach import (
     POLL_PERIOD_S,
     REDO_KEY,
     STOP_KEY,
+    Ended,
     HumanTeacher,
     HumanTeacherConfig,
     PersonInput,
+    Taught,
     check_start,
     teach,
     viewing_direction,
@@ -180,7 +183,7 @@ def taught(tmp_path_factory, camera):
 
 
 def test_a_session_logs_the_person_s_force_as_the_oracle_s_and_records_the_teacher_as_human(taught, capsys):
-    assert taught.ended == "done" and taught.path.exists()
+    assert taught.ended is Ended.DONE and taught.path.exists()
     run = read_run(taught.path)
     (rnd,) = run.rounds
     force = rnd.oracle_force_n
@@ -214,7 +217,7 @@ def test_a_paused_session_has_written_its_rounds_a_redo_replaces_a_correction_an
               + idle(10) + tap(PAUSE_KEY) + [while_paused] + idle(5) + tap(STOP_KEY))  # round 1's ξ_nc: pause, stop
     said = []
     stopped = _session(tmp_path, frames, camera, rounds=2, said=said)
-    assert stopped.ended == "stopped" and stopped.path == path
+    assert stopped.ended is Ended.STOPPED and stopped.path == path
     run = read_run(path)
     assert len(run.rounds) == 1 and run.config["rounds"] == 1 and run.final is not None
     assert np.array_equal(seen["paused"].final.xi, run.final.xi)
@@ -234,7 +237,7 @@ def test_ctrl_c_keeps_the_rounds_accepted(tmp_path, camera):
 
     frames = _drag_round(camera) + idle(POLLS) + idle(POLLS // 2) + [interrupt]  # round 1's ξ_nc, halfway
     interrupted = _session(tmp_path, frames, camera, rounds=3)
-    assert interrupted.ended == "interrupted" and len(read_run(interrupted.path).rounds) == 1
+    assert interrupted.ended is Ended.INTERRUPTED and len(read_run(interrupted.path).rounds) == 1
 
 
 # -- --from ---------------------------------------------------------------------------------------------------------
@@ -267,6 +270,24 @@ def test_from_refuses_another_run_in_one_line(taught, tmp_path):
 
 
 # -- the command line ------------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("ended", list(Ended))
+@pytest.mark.parametrize("kept", [True, False], ids=["rounds kept", "nothing kept"])
+def test_teach_exits_with_the_status_its_end_carries(ended, kept, monkeypatch, tmp_path, capsys):
+    import pastil.gui.teach
+
+    record = types.SimpleNamespace(rounds=[None, None]) if kept else None
+    monkeypatch.setattr(pastil.gui.teach, "check_display", lambda: None)
+    monkeypatch.setattr(pastil.gui.teach, "teach",
+                        lambda *a, **k: Taught(tmp_path / "run.h5" if kept else None, record, ended))
+    status = main(["teach", "lift", "--out", str(tmp_path)])
+    # nothing kept is a failure even of a session the person ended; an interrupt stays 130
+    assert status == (ended.exit_status if kept else ended.exit_status or 1)
+    assert {Ended.DONE: 0, Ended.STOPPED: 0, Ended.WINDOW_CLOSED: 0, Ended.INTERRUPTED: 130,
+            Ended.UNSTABLE: 1}[ended] == ended.exit_status
+    err = capsys.readouterr().err
+    assert (f"pastil: {ended};" in err) == (kept and ended is not Ended.DONE)
+
 
 def test_without_a_display_teach_is_one_line_at_once_and_a_run_refuses_the_human_teacher(monkeypatch, tmp_path,
                                                                                          capsys):

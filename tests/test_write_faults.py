@@ -30,9 +30,9 @@ import pastil.experiments.sweep.executor
 import pastil.io.provenance
 import pastil.io.writer
 import pastil.run
-from pastil._util.writing import WriteError
 from pastil.cli import main
 from pastil.dataset import read_run, write_run
+from pastil.errors import WriteError
 from pastil.experiments.sweep.executor import Backend, Outcome
 from pastil.run import run_file_name
 from test_dataset import synthetic_run

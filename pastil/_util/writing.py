@@ -4,11 +4,12 @@ Every file (run and study files, manifests, figures, tables, the teaching sessio
 made in memory first and handed here as bytes: they are written under a temporary name beside the target
 (``.<name>.partial-<pid>``), fsynced and renamed over it. So a reader never sees a partial file under the target's
 name, and a failing write (a full disk, a read-only folder, a quota, an I/O error) is one ordinary ``OSError`` at
-one place, which becomes a :class:`WriteError`: one line naming the file, the cause and what is kept. A result
-(a run, a study) that cannot be written is written instead to a new ``pastil-rescued-*`` folder of the first
-rescue folder with room (:func:`rescue_folders`), from the bytes still in memory.
+one place, which becomes a :class:`pastil.errors.WriteError`: one line naming the file, the cause and what is
+kept. A result (a run, a study) that cannot be written is written instead to a new ``pastil-rescued-*`` folder of
+the first rescue folder with room (:func:`rescue_folders`), from the bytes still in memory.
 
-This module imports nothing of pastil but its errors: every layer writes through it.
+This module imports nothing of pastil but its errors: every layer writes through it. ``WriteError`` is defined in
+:mod:`pastil.errors` with pastil's other public errors, and still importable from here.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from pastil.errors import OutputExistsError, PastilError
+from pastil.errors import OutputExistsError, WriteError
 
 __all__ = ["RESCUE_DIR_VARIABLE", "RESCUE_PREFIX", "WriteError", "write_file", "rescue_folders",
            "remove_stale_partials"]
@@ -27,28 +28,6 @@ __all__ = ["RESCUE_DIR_VARIABLE", "RESCUE_PREFIX", "WriteError", "write_file", "
 RESCUE_DIR_VARIABLE = "PASTIL_RESCUE_DIR"
 #: The name prefix of the folders a rescued result is written into.
 RESCUE_PREFIX = "pastil-rescued-"
-
-
-class WriteError(PastilError):
-    """A file could not be written: its path, the cause (``"no space left on device"``) and what is kept.
-
-    Parameters
-    ----------
-    path : path
-        The file that could not be written.
-    cause : str
-        Why, in the words of the operating system.
-    kept : str
-        What is kept, and where (the message's last part).
-    """
-
-    def __init__(self, path: str | os.PathLike, cause: str, kept: str):
-        self.path, self.cause, self.kept = Path(path), cause, kept
-        super().__init__(f"{cause} writing {self.path}; {kept}")
-
-    def keeping(self, more: str) -> WriteError:
-        """The same failure with ``more`` said about what is kept (a caller knows what else its work left)."""
-        return WriteError(self.path, self.cause, f"{self.kept}; {more}")
 
 
 def write_file(path: str | os.PathLike, data: bytes | str, *, force: bool = True, result: str | None = None) -> Path:
@@ -73,7 +52,7 @@ def write_file(path: str | os.PathLike, data: bytes | str, *, force: bool = True
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
-    WriteError
+    pastil.errors.WriteError
         Any ``OSError`` of the write; ``path`` holds what it held before, and no temporary file is left unless the
         file system refuses even its removal (:func:`remove_stale_partials` removes it later).
     """

@@ -9,6 +9,8 @@ from __future__ import annotations
 import importlib
 import json
 
+from pastil.errors import ConfigError
+
 #: Benchmark group -> module providing ``measure(repeats: int) -> dict[str, float]``.
 BENCHMARKS: dict[str, str] = {
     "controller": "pastil.bench.controller",
@@ -23,10 +25,12 @@ OPT_IN = {"sweep"}
 
 def measure(groups: list[str] | None = None, repeats: int = 5) -> dict[str, float]:
     """Run the named benchmark groups (all but :data:`OPT_IN` by default) and merge their figures into one dict."""
+    if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
+        raise ConfigError(f"repeats must be an integer >= 1, got {repeats!r}")
     names = [g for g in BENCHMARKS if g not in OPT_IN] if not groups else groups
     unknown = [g for g in names if g not in BENCHMARKS]
     if unknown:
-        raise ValueError(f"unknown benchmark group(s) {unknown}; expected some of: {', '.join(BENCHMARKS)}")
+        raise ConfigError(f"unknown benchmark group(s) {unknown}; expected some of: {', '.join(BENCHMARKS)}")
     figures: dict[str, float] = {}
     for name in names:
         figures.update(importlib.import_module(BENCHMARKS[name]).measure(repeats))

@@ -1,4 +1,6 @@
-"""The ``pastil`` command: parse, call one function, print. Errors become one line and a non-zero exit.
+"""The ``pastil`` command: parse, call one function, print. Bad input (a :class:`pastil.errors.PastilError`) and
+the machine's refusals (an ``OSError``) become one line and exit 1; any other exception is a bug, shown with its
+traceback and a line asking for a report.
 
 Data (paths written, summaries, tables) goes to stdout, diagnostics (progress, skips, errors) to stderr.
 
@@ -14,11 +16,18 @@ import argparse
 import importlib
 import os
 import sys
+import traceback
 
 from pastil import __version__
 from pastil._util.threads import limit_blas_threads
 from pastil.cli._common import Help
 from pastil.errors import PastilError, one_line_warnings
+
+#: Where to report a bug (pastil names no project address: not in the README, not in CITATION.cff).
+REPORT = "please report it with the command you ran and the traceback above"
+#: The exit status of a bug: Python's own for an uncaught exception; argparse's 2 means a usage error, which a bug
+#: is not, and 130 an interrupt.
+BUG_STATUS = 1
 
 #: Command name -> (its module, its summary in ``pastil --help``), in the order ``pastil --help`` lists them.
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -88,12 +97,18 @@ def main(argv: list[str] | None = None) -> int:
         # the reader of stdout left (`| head`), which is no error; whatever is still buffered goes nowhere
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (PastilError, ValueError, OSError) as exc:
+    except (PastilError, OSError) as exc:
+        # bad input (a setting, a name, a file) or the machine (a missing file, a full disk): the user's to fix, and
+        # the message says what; an OSError's names the file
         print(f"pastil: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("pastil: interrupted; completed files are kept, partial ones removed", file=sys.stderr)
         return 130
+    except Exception:  # anything else is pastil's bug: its traceback is what a report needs
+        traceback.print_exc()
+        print(f"pastil: this is a bug in pastil {__version__}, not in your input: {REPORT}", file=sys.stderr)
+        return BUG_STATUS
 
 
 if __name__ == "__main__":

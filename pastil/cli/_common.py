@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pastil.errors import PastilError
+from pastil.errors import ConfigError, PastilError
 
 DEFAULT_OUT = Path("data")
 
@@ -26,7 +26,7 @@ def one_seed(text: str) -> int:
     except ValueError:
         found = seeds(text)
     if len(found) != 1:
-        raise ValueError(f"a run has one seed, got {text!r}; for several: pastil sweep --seeds {text}")
+        raise ConfigError(f"a run has one seed, got {text!r}; for several: pastil sweep --seeds {text}")
     return found[0]
 
 
@@ -45,14 +45,19 @@ def analysis_module(module: str):
 
 
 def check_gui(args: argparse.Namespace) -> None:
-    """``--gui`` without a display fails here, in one line, before any progress is drawn; so does ``--speed``
-    without ``--gui``, which it would not pace."""
+    """``--gui`` without a display fails here, in one line, before any progress is drawn; so do ``--speed``
+    without ``--gui``, which it would not pace, and a ``--speed`` it refuses."""
+    speed = getattr(args, "speed", None)
+    if speed is not None and not args.gui:
+        raise ConfigError("--speed paces the GUI; give it with --gui")
+    if speed is not None:
+        from pastil.gui.viewer import check_speed
+
+        check_speed(speed)
     if args.gui:
         from pastil.sim.world import require_display
 
         require_display()
-    elif getattr(args, "speed", None) is not None:
-        raise ValueError("--speed paces the GUI; give it with --gui")
 
 
 class Help(argparse.ArgumentDefaultsHelpFormatter):
@@ -93,7 +98,8 @@ def run_options(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("task", help=f"one of: {', '.join(TASKS)}")
     p.add_argument("--learner", default="ha-pastil", help=f"one of: {', '.join(LEARNERS)}")
-    p.add_argument("--rounds", type=int, help="correction rounds (default: 10 for push and lift, 15 for reuse)")
+    p.add_argument("--rounds", type=int,
+                   help="correction rounds, an integer >= 1 (default: 10 for push and lift, 15 for reuse)")
     p.add_argument("--variant", default="default", help=f"one of: {', '.join(VARIANTS)}")
     p.add_argument("--profile", default="default", help=f"whose side of every departure: {profile_help()}")
     p.add_argument("--config", type=Path, metavar="FILE",

@@ -27,7 +27,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     attribution.add_argument("--out", type=Path, default=DEFAULT_OUT / "attribution",
                              help=out_help("attribution folder", DEFAULT_OUT / "attribution"))
     attribution.add_argument("--seeds", default="0-9", help="seeds of every configuration, e.g. 0-9")
-    attribution.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
+    attribution.add_argument("--rounds", type=int,
+                             help="correction rounds of every run, an integer >= 1 (default: the task's)")
     attribution.add_argument("--configurations", help="comma-separated configurations (default all; their profiles "
                                                       "are added)")
     attribution.add_argument("--tasks", default="all", help=f"comma-separated, or all ({', '.join(TASKS)})")
@@ -37,7 +38,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     attribution.add_argument("--no-ablations", action="store_true",
                              help="leave out HA-PASTIL's Reuse runs under the 5.3.3 ablation variants (their claims "
                                   "are then not computable)")
-    attribution.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    attribution.add_argument("--workers", type=int,
+                       help="local worker processes, 0 for one per core (default: one per core)")
     attribution.add_argument("--force", action="store_true",
                              help="replace a configuration folder's manifest of another grid (other seeds, rounds)")
     attribution.add_argument("--analyse-only", action="store_true",

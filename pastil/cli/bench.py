@@ -14,7 +14,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     bench = command(sub, "bench")
     bench.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     bench.add_argument("--only", help="comma-separated benchmark groups (default: all but sweep)")
-    bench.add_argument("--repeats", type=int, default=5, help="interleaved repeats per figure (median)")
+    bench.add_argument("--repeats", type=int, default=5,
+                       help="interleaved repeats per figure (median), an integer >= 1")
     bench.set_defaults(func=main)
 
 

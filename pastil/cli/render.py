@@ -17,7 +17,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                      "GIF, or an MP4 where imageio-ffmpeg is installed; prints the file written.")
     render.add_argument("file", type=Path, help="a run file")
     render.add_argument("--round", type=int, metavar="N",
-                        help="the round of nc or corr, and of --compare's left panel (default: 0)")
+                        help="the round of nc or corr, and of --compare's left panel: 0 for the first (default: 0)")
     render.add_argument("--execution", help="nc (the round's execution without the teacher), corr (with it) or "
                                             "final (default: nc)")
     render.add_argument("--compare", action="store_true",

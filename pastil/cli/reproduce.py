@@ -22,9 +22,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                            "at 10 seeds into OUT/attribution (hours on 2 cores; resumable)")
     reproduce.add_argument("--force", action="store_true", help="overwrite existing files")
     reproduce.add_argument("--workers", type=int,
-                           help="local worker processes of the studies and the sweep (default: one per core)")
+                           help="local worker processes of the studies and the sweep, 0 for one per core "
+                                "(default: one per core)")
     reproduce.add_argument("--rounds", type=int,
-                           help="correction rounds of every run (default: the task's); fewer make a smoke test")
+                           help="correction rounds of every run, an integer >= 1 (default: the task's); fewer "
+                                "make a smoke test")
     reproduce.add_argument("--profile", default="default,thesis",
                            help=f"comma-separated profiles to reproduce under: {profile_help()}")
     reproduce.set_defaults(func=main)

@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     study.add_argument("name", help=f"one of: {', '.join(STUDIES)}, or 'all'")
     study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies",
                        help=out_help("output folder", DEFAULT_OUT / "studies"))
-    study.add_argument("--seed", default="0", help="seed of the study's random generator")
+    study.add_argument("--seed", default="0", help="seed of the study's random generator, one integer >= 0")
     study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     study.add_argument("--force", action="store_true", help="overwrite existing files")
     study.set_defaults(func=main)

@@ -28,17 +28,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     sweep.add_argument("--learners", help=f"comma-separated, or all (default; {', '.join(LEARNERS)})")
     sweep.add_argument("--variants", help=f"comma-separated, or all (default: default; {', '.join(VARIANTS)})")
     sweep.add_argument("--seeds", help="seeds and ranges, e.g. 0-19 or 0,3,5-7 (default 0)")
-    sweep.add_argument("--rounds", type=int, help="correction rounds of every run (default: the task's)")
+    sweep.add_argument("--rounds", type=int,
+                       help="correction rounds of every run, an integer >= 1 (default: the task's)")
     sweep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override one setting of every run, e.g. task.duration_s=1.0")
     sweep.add_argument("--profile",
                        help=f"the profile of every run (default: the grid's, else default): {profile_help()}")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    sweep.add_argument("--workers", type=int,
+                       help="local worker processes, 0 for one per core (default: one per core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on a Dask cluster (tls://host:8786, with the client's certificates from the Dask "
                             "configuration: docs/cluster.md), or 'local' for an embedded LocalCluster")
     sweep.add_argument("--scheduler-timeout", type=float, default=5.0, metavar="S",
-                       help="seconds to wait for the scheduler to answer")
+                       help="seconds to wait for the scheduler to answer, a number > 0")
     sweep.add_argument("--out", type=Path, default=DEFAULT_OUT / "sweep",
                        help=out_help("sweep directory", DEFAULT_OUT / "sweep"))
     sweep.add_argument("--force", action="store_true",

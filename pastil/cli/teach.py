@@ -31,24 +31,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="continue teaching from this run file's policy and learner state (a run of the same "
                             "task, learner, variant and settings; its rounds are not copied)")
     teach.add_argument("--speed", type=float, default=1.0, metavar="X",
-                       help="simulated seconds per wall-clock second, e.g. 0.5 to correct at half speed")
+                       help="simulated seconds per wall-clock second, e.g. 0.5 to correct at half speed, 0 or "
+                            "inf for as fast as it goes")
     teach.set_defaults(func=main)
 
 
 
 def main(args: argparse.Namespace) -> int:
-    from pastil.gui.teach import check_display, teach
+    from pastil.gui.teach import Ended, check_display, teach
 
     check_display()  # before anything: without a display, one line at once
     taught = teach(args.task, args.learner, seed=one_seed(args.seed), out_dir=args.out, variant=args.variant,
                    profile=args.profile, rounds=args.rounds, toml_path=args.config, assignments=args.set,
                    start_path=args.start, force=args.force, speed=args.speed)
-    status = {"done": 0, "stopped": 0, "window closed": 0, "interrupted": 130}.get(taught.ended, 1)
     if taught.record is None:
         print(f"pastil: {taught.ended} before any round was accepted; nothing written", file=sys.stderr)
-        return status or 1
-    if taught.ended != "done":
+        return taught.ended.exit_status or 1
+    if taught.ended is not Ended.DONE:
         print(f"pastil: {taught.ended}; the file holds the {len(taught.record.rounds)} rounds accepted",
               file=sys.stderr)
     print(f"wrote {taught.path}")
-    return status
+    return taught.ended.exit_status

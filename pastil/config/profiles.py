@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from pastil.errors import ConfigError
+
 __all__ = ["Factor", "FACTORS", "PROFILES", "profile_overrides", "factor_overrides"]
 
 
@@ -76,7 +78,7 @@ class Factor:
         elif side == "ours":
             common, per_learner = self.ours, self.learners_ours
         else:
-            raise ValueError(f"unknown side {side!r}; expected 'thesis' or 'ours'")
+            raise ConfigError(f"unknown side {side!r}; expected 'thesis' or 'ours'")
         return dict(common) | {f"learner.{k}": v for k, v in per_learner.get(learner, {}).items()}
 
 
@@ -183,7 +185,7 @@ PROFILES: dict[str, str] = {
 def check_profile(profile: str) -> None:
     """Refuse an unknown profile in one line."""
     if profile not in PROFILES:
-        raise ValueError(f"unknown profile {profile!r}; expected one of: {', '.join(PROFILES)}")
+        raise ConfigError(f"unknown profile {profile!r}; expected one of: {', '.join(PROFILES)}")
 
 
 def profile_overrides(profile: str, task: str, learner: str) -> dict[str, Any]:
@@ -203,7 +205,7 @@ def factor_overrides(profile: str, factor: str, task: str, learner: str) -> dict
     to ours from ``thesis``; an alternative (not a departure) is switched on from either."""
     check_profile(profile)
     if factor not in FACTORS:
-        raise ValueError(f"unknown factor {factor!r}; expected one of: {', '.join(FACTORS)}")
+        raise ConfigError(f"unknown factor {factor!r}; expected one of: {', '.join(FACTORS)}")
     f = FACTORS[factor]
     side = "thesis" if profile == "default" or not f.departure else "ours"
     return f.overrides(side, task, learner, profile)

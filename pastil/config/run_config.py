@@ -14,6 +14,7 @@ from typing import Any
 from pastil import config as cfgmod
 from pastil.config.profiles import check_profile, profile_overrides
 from pastil.config.variants import DEFAULT_ROUNDS, VARIANTS
+from pastil.errors import ConfigError
 from pastil.learning import learner_config
 from pastil.policy import PolicyConfig
 from pastil.sim.impedance import ControllerConfig
@@ -21,6 +22,12 @@ from pastil.tasks import TASKS
 from pastil.teachers import HUMAN, TEACHERS
 
 __all__ = ["RunConfig", "resolve_config"]
+
+
+def check_rounds(rounds: int | None) -> None:
+    """Refuse a number of correction rounds that is not an integer >= 1 (None: the task's default)."""
+    if rounds is not None and (isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1):
+        raise ConfigError(f"rounds must be an integer >= 1, got {rounds!r}")
 
 
 @dataclass(frozen=True)
@@ -74,24 +81,23 @@ class RunConfig:
     constant_stiffness_evaluations_n_per_m: tuple[float, ...] = ()
 
     def __post_init__(self):
-        if self.rounds < 1:
-            raise ValueError(f"rounds must be >= 1, got {self.rounds}")
+        check_rounds(self.rounds)
         if not 0 < self.control_dt_s <= 0.01:
-            raise ValueError(f"control_dt_s must be in (0, 0.01] s, got {self.control_dt_s}")
+            raise ConfigError(f"control_dt_s must be in (0, 0.01] s, got {self.control_dt_s}")
         if self.log_every < 1:
-            raise ValueError(f"log_every must be >= 1, got {self.log_every}")
+            raise ConfigError(f"log_every must be >= 1, got {self.log_every}")
         if not 0.0 <= self.contact_friction <= 10.0:
-            raise ValueError(f"contact_friction must be in [0, 10], got {self.contact_friction!r}")
+            raise ConfigError(f"contact_friction must be in [0, 10], got {self.contact_friction!r}")
         check_profile(self.profile)
         from pastil.sim.robot_model import ROBOT_MODELS
 
         if self.robot_model not in ROBOT_MODELS:
-            raise ValueError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
+            raise ConfigError(f"unknown robot_model {self.robot_model!r}; expected one of: {', '.join(ROBOT_MODELS)}")
         if self.teacher == HUMAN:
-            raise ValueError(f"teacher {HUMAN!r} is a person at the window: `pastil teach` asks one; a run, sweep "
+            raise ConfigError(f"teacher {HUMAN!r} is a person at the window: `pastil teach` asks one; a run, sweep "
                              f"or tune has nobody to ask (teachers: {', '.join(TEACHERS)})")
         if self.teacher not in TEACHERS:
-            raise ValueError(f"unknown teacher {self.teacher!r}; expected one of: {', '.join(TEACHERS)}")
+            raise ConfigError(f"unknown teacher {self.teacher!r}; expected one of: {', '.join(TEACHERS)}")
 
     @property
     def stiffness_bounds_n_per_m(self) -> tuple[float, float]:
@@ -130,9 +136,9 @@ def resolve_config(task: str, learner: str, variant: str = "default", *, profile
     """The run configuration: defaults of the task and learner, then the profile, the variant, the TOML file,
     ``--set``."""
     if task not in TASKS:
-        raise ValueError(f"unknown task {task!r}; expected one of: {', '.join(TASKS)}")
+        raise ConfigError(f"unknown task {task!r}; expected one of: {', '.join(TASKS)}")
     if variant not in VARIANTS:
-        raise ValueError(f"unknown variant {variant!r}; expected one of: {', '.join(VARIANTS)}")
+        raise ConfigError(f"unknown variant {variant!r}; expected one of: {', '.join(VARIANTS)}")
     check_profile(profile)
     base = RunConfig(task=TASKS[task][1](), learner=learner_config(learner), profile=profile,
                      rounds=DEFAULT_ROUNDS.get(task, RunConfig.rounds) if rounds is None else rounds)  # plugin: 10

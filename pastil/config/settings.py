@@ -32,6 +32,8 @@ import types
 import typing
 from typing import Any, Iterable, Mapping, TypeVar
 
+from pastil.errors import ConfigError
+
 __all__ = [
     "parse_assignments",
     "read_toml",
@@ -57,7 +59,7 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         An item without ``=`` or with an empty key.
     """
     out: dict[str, str] = {}
@@ -65,20 +67,20 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ValueError(f"--set expects key=value (e.g. task.duration_s=2.5), got {item!r}")
+            raise ConfigError(f"--set expects key=value (e.g. task.duration_s=2.5), got {item!r}")
         out[key] = value.strip()
     return out
 
 
 def read_toml(path: str | os.PathLike, what: str) -> dict[str, Any]:
-    """The tables of a TOML file; an unreadable or invalid file is a one-line ValueError naming it as ``what``."""
+    """The tables of a TOML file; an unreadable or invalid file is a one-line ConfigError naming it as ``what``."""
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except OSError as exc:
-        raise ValueError(f"cannot read {what} {os.fspath(path)}: {exc.strerror}") from None
+        raise ConfigError(f"cannot read {what} {os.fspath(path)}: {exc.strerror}") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{os.fspath(path)}: invalid TOML ({exc})") from None
+        raise ConfigError(f"{os.fspath(path)}: invalid TOML ({exc})") from None
 
 
 def load_toml(path: str | os.PathLike) -> dict[str, Any]:
@@ -86,7 +88,7 @@ def load_toml(path: str | os.PathLike) -> dict[str, Any]:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         The file cannot be read or is not valid TOML (the message names the file).
     """
     data = read_toml(path, "configuration file")
@@ -119,7 +121,7 @@ def apply_overrides(cfg: C, overrides: Mapping[str, Any], *, from_text: bool = F
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         An unknown key (with the valid keys nearby), a value of the wrong type (key, expected type, value),
         a NaN or infinite number, or a range check of a dataclass's ``__post_init__`` (one line each).
     """
@@ -130,10 +132,10 @@ def apply_overrides(cfg: C, overrides: Mapping[str, Any], *, from_text: bool = F
         for part in parts[:-1]:
             child = node.setdefault(part, {})
             if not isinstance(child, dict):
-                raise ValueError(f"configuration key {key!r} conflicts with {part!r} set as a value")
+                raise ConfigError(f"configuration key {key!r} conflicts with {part!r} set as a value")
             node = child
         if isinstance(node.get(parts[-1]), dict):
-            raise ValueError(f"configuration key {key!r} names a group of settings, not one setting")
+            raise ConfigError(f"configuration key {key!r} names a group of settings, not one setting")
         node[parts[-1]] = _Raw(value, from_text)
     return _replace(cfg, nested, "")
 
@@ -206,7 +208,7 @@ def keys(cfg: Any) -> list[str]:
 
 def check_range(name: str, value: float, *, low: float | None = None, high: float | None = None,
                 low_inclusive: bool = True, high_inclusive: bool = True) -> None:
-    """Raise ``ValueError("name must be in [low, high], got value")`` when ``value`` is outside the range.
+    """Raise ``ConfigError("name must be in [low, high], got value")`` when ``value`` is outside the range.
 
     Meant for a configuration dataclass's ``__post_init__``.
     """
@@ -217,7 +219,7 @@ def check_range(name: str, value: float, *, low: float | None = None, high: floa
         hi = "inf" if high is None else f"{high:g}"
         brackets = ("[" if low_inclusive and low is not None else "(") + lo + ", " + hi + (
             "]" if high_inclusive and high is not None else ")")
-        raise ValueError(f"{name} must be in {brackets}, got {value!r}")
+        raise ConfigError(f"{name} must be in {brackets}, got {value!r}")
 
 
 #: Unit of a field from its name's suffix (the convention of every configuration dataclass), longest first.
@@ -318,7 +320,7 @@ class _Raw:
     from_text: bool
 
 
-class _NotFinite(ValueError):
+class _NotFinite(ConfigError):
     """A NaN or infinite number, reported as such rather than as a type mismatch."""
 
 
@@ -331,7 +333,7 @@ def _fields(cfg: Any) -> list[tuple[dataclasses.Field, Any]]:
     try:
         hints = typing.get_type_hints(cls)
     except NameError as exc:
-        raise ValueError(
+        raise ConfigError(
             f"cannot resolve the field types of {cls.__name__} ({exc}); define it at module level"
         ) from None
     return [(f, hints[f.name]) for f in dataclasses.fields(cls) if f.init]
@@ -351,12 +353,12 @@ def _is_union(hint: Any) -> bool:
     return typing.get_origin(hint) in (typing.Union, types.UnionType)
 
 
-def _unknown(key: str, prefix: str, valid: list[str]) -> ValueError:
+def _unknown(key: str, prefix: str, valid: list[str]) -> ConfigError:
     full = prefix + key
     close = difflib.get_close_matches(key, valid, n=3, cutoff=0.6)
     hint = f"; did you mean {' or '.join(repr(prefix + c) for c in close)}?" if close else ""
     where = f"under '{prefix[:-1]}'" if prefix else "at the top level"
-    return ValueError(f"unknown configuration key {full!r}{hint} (valid {where}: {', '.join(valid)})")
+    return ConfigError(f"unknown configuration key {full!r}{hint} (valid {where}: {', '.join(valid)})")
 
 
 def _post_init_errors(cls: type, prefix: str, make: Any) -> Any:
@@ -365,7 +367,7 @@ def _post_init_errors(cls: type, prefix: str, make: Any) -> Any:
     except (ValueError, TypeError) as exc:
         where = prefix[:-1] if prefix else cls.__name__
         message = " ".join(str(exc).split())
-        raise ValueError(f"{where}: {message}") from None
+        raise ConfigError(f"{where}: {message}") from None
 
 
 def _replace(cfg: C, tree: Mapping[str, Any], prefix: str) -> C:
@@ -379,14 +381,14 @@ def _replace(cfg: C, tree: Mapping[str, Any], prefix: str) -> C:
         is_group = nested_type is not None or dataclasses.is_dataclass(current)
         if isinstance(sub, dict):
             if not is_group:
-                raise ValueError(f"configuration key {prefix + key!r} is a single setting, not a group")
+                raise ConfigError(f"configuration key {prefix + key!r} is a single setting, not a group")
             # an optional group that is None starts from its defaults
             start = _build(nested_type, {}, prefix + key + ".") if current is None else current
             changes[key] = _replace(start, sub, prefix + key + ".")
         else:
             if is_group:
                 inner = current if current is not None else nested_type
-                raise ValueError(
+                raise ConfigError(
                     f"configuration key {prefix + key!r} is a group of settings; set one of "
                     + ", ".join(f"{prefix}{key}.{k}" for k in keys(inner))
                 )
@@ -398,7 +400,7 @@ def _replace(cfg: C, tree: Mapping[str, Any], prefix: str) -> C:
 
 def _build(cls: type[C], data: Mapping[str, Any], prefix: str) -> C:
     if not isinstance(data, Mapping):
-        raise ValueError(f"configuration key {prefix[:-1]!r} is a group of settings, got {data!r}")
+        raise ConfigError(f"configuration key {prefix[:-1]!r} is a group of settings, got {data!r}")
     fields = dict((f.name, (f, hint)) for f, hint in _fields(cls))
     for key in data:
         if key not in fields:
@@ -407,7 +409,7 @@ def _build(cls: type[C], data: Mapping[str, Any], prefix: str) -> C:
     for name, (f, hint) in fields.items():
         if name not in data:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise ValueError(f"configuration key {prefix + name!r} is missing and has no default")
+                raise ConfigError(f"configuration key {prefix + name!r} is missing and has no default")
             continue
         nested_type = _dataclass_in(hint)
         value = data[name]
@@ -427,9 +429,9 @@ def _type_name(hint: Any) -> str:
 def _coerce(hint: Any, value: Any, key: str, from_text: bool) -> Any:
     """Check (typed) or parse (text) ``value`` for a field annotated ``hint``."""
 
-    def wrong() -> ValueError:
+    def wrong() -> ConfigError:
         shown = repr(value)
-        return ValueError(f"configuration key {key!r} expects {_type_name(hint)}, got {shown}")
+        return ConfigError(f"configuration key {key!r} expects {_type_name(hint)}, got {shown}")
 
     if _is_union(hint):
         args = [a for a in typing.get_args(hint) if a is not type(None)]
@@ -464,7 +466,7 @@ def _coerce(hint: Any, value: Any, key: str, from_text: bool) -> Any:
         else:
             elem_types = list(args)
             if len(items) != len(elem_types):
-                raise ValueError(
+                raise ConfigError(
                     f"configuration key {key!r} expects {len(elem_types)} values ({_type_name(hint)}), "
                     f"got {len(items)}: {value!r}"
                 )
@@ -516,4 +518,4 @@ def _coerce(hint: Any, value: Any, key: str, from_text: bool) -> Any:
             return str(value)
         raise wrong()
 
-    raise ValueError(f"configuration key {key!r} has a field type pastil cannot set: {_type_name(hint)}")
+    raise ConfigError(f"configuration key {key!r} has a field type pastil cannot set: {_type_name(hint)}")

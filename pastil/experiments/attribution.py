@@ -25,6 +25,7 @@ from typing import Any, Iterable, Mapping
 
 from pastil.config.profiles import FACTORS, factor_overrides
 from pastil.config.variants import VARIANTS
+from pastil.errors import ConfigError
 from pastil.experiments.sweep import Block, Grid, parse_seeds, run_sweep
 from pastil.experiments.sweep.driver import Progress, Summary
 from pastil.experiments.sweep.grid import parse_names
@@ -125,7 +126,7 @@ def parse_configurations(text: str | Iterable[str] | None) -> tuple[str, ...]:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         An unknown name, in one line with the known ones.
     """
     if text is None:
@@ -135,7 +136,7 @@ def parse_configurations(text: str | Iterable[str] | None) -> tuple[str, ...]:
         return tuple(CONFIGURATIONS)
     unknown = [name for name in items if name not in CONFIGURATIONS]
     if unknown or not items:
-        raise ValueError(f"unknown configuration(s) {unknown or items}; expected some of: "
+        raise ConfigError(f"unknown configuration(s) {unknown or items}; expected some of: "
                          f"{', '.join(CONFIGURATIONS)}, or all")
     return tuple(name for name in CONFIGURATIONS if name in items)
 
@@ -239,7 +240,7 @@ def run_attribution(out: str | os.PathLike, seeds: str | Iterable[int] = DEFAULT
     KeyboardInterrupt
         Ctrl-C or SIGTERM during a sweep: its finished runs are written, the later configurations not started; a
         rerun of the same call resumes.
-    ValueError or pastil.errors.PastilError
+    pastil.errors.PastilError
         An unknown configuration, a bad option, or a folder holding another sweep (without ``force``); the grids
         are all built before anything runs.
     """

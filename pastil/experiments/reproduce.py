@@ -14,11 +14,10 @@ hours on 2 cores, resumable like every sweep).
 from __future__ import annotations
 
 import contextlib
-import os
 from pathlib import Path
 
 from pastil.dataset import study_name
-from pastil.errors import PastilError
+from pastil.errors import ConfigError, PastilError
 from pastil.studies import STUDIES, run_study
 
 
@@ -69,9 +68,9 @@ def _run_studies(folder: Path, *, force: bool, workers: int | None, written: lis
 def _on_pool(jobs: dict, workers: int | None):
     """Submit ``jobs`` (name -> (function, args, kwargs)) to the sweep's kind of process pool and yield their
     futures by name; an interruption (Ctrl-C, SIGTERM) or an error while they are awaited stops every worker."""
-    from pastil.experiments.sweep.executor import open_backend, sigterm_as_interrupt
+    from pastil.experiments.sweep.executor import check_workers, open_backend, sigterm_as_interrupt
 
-    with sigterm_as_interrupt(), open_backend(min(workers or os.cpu_count() or 1, max(len(jobs), 1))) as backend:
+    with sigterm_as_interrupt(), open_backend(min(check_workers(workers), max(len(jobs), 1))) as backend:
         futures = {name: backend.executor.submit(fn, *args, **kwargs) for name, (fn, args, kwargs) in jobs.items()}
         try:
             yield futures
@@ -92,20 +91,22 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     The studies run once; the sweep, its figures, tables and the claims are made under each of ``profiles``
     (comma-separated text or a tuple; ours into ``out``, the others into :func:`profile_folder`). A rerun keeps
     complete study and run files and does the rest. ``force`` redoes the studies and lets the sweep replace
-    another sweep's manifest; ``workers`` local processes run the studies and the sweep (default: one per core);
+    another sweep's manifest; ``workers`` local processes run the studies and the sweep (default or 0: one per core);
     ``rounds`` replaces every run's number of correction rounds (a smoke reproduction: every figure and table,
     from shorter learning).
     """
     from pastil.config.profiles import check_profile
     from pastil.experiments.sweep import PRESETS
+    from pastil.experiments.sweep.executor import check_workers
 
     names = tuple(p.strip() for p in profiles.split(",")) if isinstance(profiles, str) else tuple(profiles)
     for name in names:
         check_profile(name)
     if not names:
-        raise ValueError("no profile given; expected e.g. default,thesis")
+        raise ConfigError("no profile given; expected e.g. default,thesis")
     out = Path(out)
     # a bad value fails before any work
+    check_workers(workers)
     grids = {name: PRESETS["thesis" if full else "quick"].with_overrides(rounds=rounds, profile=name) for name in names}
     written: list[Path] = []
     _run_studies(out / "studies", force=force, workers=workers, written=written)

@@ -44,7 +44,9 @@ import pandas as pd
 
 from pastil._util.writing import write_file
 from pastil.config.profiles import check_profile
-from pastil.errors import UnstableSimulationError
+from pastil.config.run_config import check_rounds
+from pastil.errors import ConfigError, UnstableSimulationError
+from pastil.experiments.sweep.executor import check_workers
 
 __all__ = ["ALPHAS", "BETAS", "NONE_THRESHOLD_M", "SHARED", "CANDIDATES", "PYDMPS_CANDIDATES",
            "candidates", "TUNING_SEEDS",
@@ -150,10 +152,10 @@ def _score(job: Job) -> dict:
 
 def _check_seeds(seeds: Sequence[int]) -> None:
     if not seeds:
-        raise ValueError("no tuning seeds")
+        raise ConfigError("no tuning seeds")
     low = [s for s in seeds if s < MIN_TUNING_SEED]
     if low:
-        raise ValueError(f"tuning seeds must be >= {MIN_TUNING_SEED} (reported runs use seeds from 0), got {low}")
+        raise ConfigError(f"tuning seeds must be >= {MIN_TUNING_SEED} (reported runs use seeds from 0), got {low}")
 
 
 def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = TUNING_SEEDS, *,
@@ -165,19 +167,21 @@ def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = T
     ``assignments`` (``KEY=VALUE``) and ``rounds`` change every run alike, e.g. for a smoke test; they may not
     set a field a candidate sets. With ``out`` the table is written to ``<out>/tuning.csv`` and the selections
     (:func:`best`) to ``<out>/best.csv``.
-    ``workers`` > 1 runs in that many processes; 1 runs in this one.
+    ``workers`` > 1 runs in that many processes, 0 one per core; 1 runs in this one.
     """
     learners, tasks, seeds = list(learners), list(tasks), list(seeds)
     unknown = [name for name in learners if name not in CANDIDATES]
     if unknown:
-        raise ValueError(f"no tuning candidates for {unknown}; expected some of: {', '.join(CANDIDATES)}")
+        raise ConfigError(f"no tuning candidates for {unknown}; expected some of: {', '.join(CANDIDATES)}")
     check_profile(profile)
     _check_seeds(seeds)
+    check_rounds(rounds)
+    workers = check_workers(workers)
     grid = candidates(profile)
     tuned = {f"learner.{k}" for name in learners for c in grid[name] for k in c}
     clash = [a for a in assignments if a.split("=", 1)[0].strip() in tuned]
     if clash:
-        raise ValueError(f"--set {', '.join(clash)}: a tuning candidate sets that field")
+        raise ConfigError(f"--set {', '.join(clash)}: a tuning candidate sets that field")
     jobs = [Job(name, i, c, t, s, profile, tuple(assignments), rounds)
             for name in learners for i, c in enumerate(grid[name]) for t in tasks for s in seeds]
     rows = []
@@ -215,7 +219,7 @@ def _profile(table: pd.DataFrame) -> str:
         return "default"
     profiles = table.profile.unique()
     if len(profiles) != 1:
-        raise ValueError(f"a tuning table is of one profile, this one has {sorted(profiles)}")
+        raise ConfigError(f"a tuning table is of one profile, this one has {sorted(profiles)}")
     return str(profiles[0])
 
 

@@ -7,9 +7,10 @@ the frames show what the run recorded. Only the bodies' positions are logged, no
 that turned while it was pushed is drawn at its logged position in its initial orientation.
 
 PyBullet's TinyRenderer takes each frame through a camera of :meth:`pastil.sim.world.World.camera`, the one the
-scene figures use (:mod:`pastil.studies.scenes`), aimed closer at each task's action
-(:data:`pastil.gui.views.TASK_VIEWS`, which the live GUI aims at too), and Pillow draws the overlays in the same
-projection (:meth:`pastil.sim.world.Camera.pixels`; PyBullet's debug lines do not reach TinyRenderer's images):
+scene figures use (:mod:`pastil.studies.scenes`), aimed closer at each task's action (the task's own
+``camera_view``, :func:`pastil.gui.views.task_view`, which the live GUI aims at too), and Pillow draws the overlays
+in the same projection (:meth:`pastil.sim.world.Camera.pixels`; PyBullet's debug lines do not reach TinyRenderer's
+images):
 
 - the reference ξ_ref as a blue line, and the executed path so far in orange (drawn over the bodies);
 - the teacher's force on the end effector, in a corrected execution, as a magenta arrow
@@ -32,9 +33,9 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from pastil import config as cfgmod
-from pastil._util.writing import WriteError, write_file
+from pastil._util.writing import write_file
 from pastil.dataset import JOINTS_SINCE_VERSION, read_run, read_schema_version, read_task
-from pastil.errors import DataFileError, MissingDependencyError
+from pastil.errors import ConfigError, DataFileError, MissingDependencyError, WriteError
 from pastil.gui.views import (
     FORCE_RGB,
     PATH_RGB,
@@ -127,11 +128,11 @@ def read_replay(path: str | Path, execution: str = "nc", round_index: int = 0) -
     ------
     pastil.errors.DataFileError
         As :func:`pastil.dataset.read_run`, and for a file without joint positions (older than schema 3).
-    ValueError
+    pastil.errors.ConfigError
         An unknown execution, or a round the run does not have.
     """
     if execution not in EXECUTIONS:
-        raise ValueError(f"unknown execution {execution!r}; expected one of: {', '.join(EXECUTIONS)}")
+        raise ConfigError(f"unknown execution {execution!r}; expected one of: {', '.join(EXECUTIONS)}")
     version = read_schema_version(path)
     if version < JOINTS_SINCE_VERSION:
         raise DataFileError(f"{path}: a run file of schema {version}, which has no joint positions to replay (logged "
@@ -145,7 +146,7 @@ def read_replay(path: str | Path, execution: str = "nc", round_index: int = 0) -
         pose, q, reference, force = rec.xi, rec.q, rec.extras["xi_ref"], None
     else:
         if not 0 <= round_index < len(run.rounds):
-            raise ValueError(f"{path}: no round {round_index} in a run of {len(run.rounds)} rounds")
+            raise ConfigError(f"{path}: no round {round_index} in a run of {len(run.rounds)} rounds")
         rec, suffix, label = run.rounds[round_index], f"_{execution}", f"round {round_index}, xi_{execution}"
         pose, q = (rec.xi_nc, rec.q_nc) if execution == "nc" else (rec.xi_corr, rec.q_corr)
         reference, force = rec.xi_ref, rec.oracle_force_n if execution == "corr" else None
@@ -280,13 +281,13 @@ def render(path: str | Path, *, execution: str | None = None, round_index: int |
         As :func:`read_replay`.
     pastil.errors.MissingDependencyError
         An MP4 without ``imageio-ffmpeg`` installed.
-    ValueError
+    pastil.errors.ConfigError
         Options that do not go together, an unknown suffix, a round the run does not have.
     """
     if compare and execution is not None:
-        raise ValueError("--compare shows a round's xi_nc beside the final execution; give no --execution with it")
+        raise ConfigError("--compare shows a round's xi_nc beside the final execution; give no --execution with it")
     if execution == "final" and round_index is not None:
-        raise ValueError("--round names a round's execution (nc or corr); the final execution has none")
+        raise ConfigError("--round names a round's execution (nc or corr); the final execution has none")
     execution, round_index = execution or "nc", 0 if round_index is None else round_index
     # everything that can be refused is, before the frames are rendered
     replays = [read_replay(path, "nc", round_index), read_replay(path, "final")] if compare else \
@@ -325,7 +326,7 @@ def _encoder(out: Path):
             raise MissingDependencyError("writing MP4 needs the optional imageio-ffmpeg (pip install imageio-ffmpeg); "
                                          "or write a .gif") from None
         return _encode_mp4
-    raise ValueError(f"cannot write {out}: expected a .gif or .mp4 file")
+    raise ConfigError(f"cannot write {out}: expected a .gif or .mp4 file")
 
 
 def _encode_gif(images: list[Image.Image]) -> bytes:

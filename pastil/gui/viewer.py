@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.gui.views import FORCE_RGB, REFERENCE_RGB, force_tips, stiffness_axes, task_view
 from pastil.sim.world import GuiWindow, World
 
@@ -42,7 +43,7 @@ def check_speed(speed: float) -> float:
     fast as the simulation goes; returns it, with 0 as ``inf``."""
     speed = float(speed)
     if math.isnan(speed) or speed < 0:
-        raise ValueError(f"speed must be a number >= 0 (simulated s per wall-clock s; 0 or inf: as fast as it "
+        raise ConfigError(f"speed must be a number >= 0 (simulated s per wall-clock s; 0 or inf: as fast as it "
                          f"goes), got {speed!r}")
     return math.inf if speed == 0 else speed
 

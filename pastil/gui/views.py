@@ -1,6 +1,7 @@
-"""What a person is shown of an execution, in world coordinates: each task's camera, the stiffness axes and the
-force arrow. One definition for the two places that show them: the replays of :mod:`pastil.gui.replay` (drawn by
-Pillow) and the live GUI of :mod:`pastil.gui.viewer` (drawn by PyBullet's debug lines). Pure numpy.
+"""What a person is shown of an execution, in world coordinates: each task's camera (its own ``camera_view``), the
+stiffness axes and the force arrow. One definition for the two places that show them: the replays of
+:mod:`pastil.gui.replay` (drawn by Pillow) and the live GUI of :mod:`pastil.gui.viewer` (drawn by PyBullet's debug
+lines). Numpy, and the task registry for the cameras.
 
 - The stiffness: three axes through the end effector along world X, Y and Z, longer and redder the stiffer, on a
   log scale from green at the run's lower stiffness bound to red at its upper one (the thesis's Appendix G.5
@@ -12,17 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TASK_VIEWS", "DEFAULT_VIEW", "task_view", "stiffness_axes", "force_tips"]
+from pastil.tasks import TASKS
+from pastil.tasks.base import DEFAULT_CAMERA_VIEW, CameraView
 
-#: Each task's camera, as :meth:`pastil.sim.world.World.camera` takes it: (target m, distance m, yaw deg, pitch deg).
-#: A task not listed (a plugin's) gets :data:`DEFAULT_VIEW`.
-TASK_VIEWS = {
-    "push": ((0.6, 0.0, 0.4), 1.1, 60.0, -30.0),
-    "lift": ((0.45, 0.0, 0.4), 1.0, 45.0, -25.0),
-    "reuse": ((0.6, 0.0, 0.45), 1.2, 90.0, -40.0),
-}
-#: The workspace in front of the robot.
-DEFAULT_VIEW = ((0.5, 0.0, 0.4), 1.3, 60.0, -30.0)
+__all__ = ["task_view", "stiffness_axes", "force_tips"]
+
 #: Length of the force arrow per newton, m: the oracles' corrections are mostly a few newtons.
 FORCE_M_PER_N = 0.01
 #: The longest force arrow, m.
@@ -36,9 +31,13 @@ FORCE_RGB = (220, 0, 220)
 SOFT_RGB, STIFF_RGB = np.array([0, 190, 0]), np.array([230, 0, 0])
 
 
-def task_view(task_name: str) -> tuple[tuple[float, float, float], float, float, float]:
-    """The camera of a task by its registered name: (target m, distance m, yaw deg, pitch deg)."""
-    return TASK_VIEWS.get(task_name, DEFAULT_VIEW)
+def task_view(task_name: str) -> CameraView:
+    """The camera of a registered task, a plugin's too: its class's ``camera_view``
+    (:attr:`pastil.tasks.base.Task.camera_view`), else :data:`pastil.tasks.base.DEFAULT_CAMERA_VIEW`: (target m,
+    distance m, yaw deg, pitch deg)."""
+    # the class's, by name: the viewer and the teaching session know the task by its name alone
+    task_class = TASKS[task_name][0] if task_name in TASKS else None
+    return getattr(task_class, "camera_view", DEFAULT_CAMERA_VIEW)
 
 
 def stiffness_axes(position_m: np.ndarray, stiffness: np.ndarray, bounds: tuple[float, float]):

@@ -91,7 +91,7 @@ def atomic_h5(path: str | os.PathLike, *, force: bool = False, result: str | Non
     (:func:`pastil._util.writing.write_file`).
 
     HDF5 never writes to a disk: the file is made by its in-memory ("core") driver and its bytes are written by
-    plain Python I/O, so a failing write is one :class:`pastil._util.writing.WriteError` and never leaves the HDF5
+    plain Python I/O, so a failing write is one :class:`pastil.errors.WriteError` and never leaves the HDF5
     library half-way through a write (it crashed the process on a full disk). An exception inside the block writes
     nothing, so no file at ``path`` ever looks complete without being so. An existing ``path`` is refused unless
     ``force``. ``result`` is what the file holds (``"the run"``), rescued elsewhere if it cannot be written (or

@@ -86,7 +86,7 @@ def write_study(path: str | os.PathLike, config: Mapping[str, Any],
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
-    pastil._util.writing.WriteError
+    pastil.errors.WriteError
         The file cannot be written; the study is then kept in a rescue folder if one has room, as a run is.
     """
     path = Path(path)

@@ -49,7 +49,7 @@ def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False
     ------
     pastil.errors.OutputExistsError
         ``path`` exists and ``force`` is False.
-    pastil._util.writing.WriteError
+    pastil.errors.WriteError
         The file cannot be written (a full disk, a read-only folder, ...); the run is then kept in a rescue folder
         if one has room, and the message says where.
     """

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Mapping
 
+from pastil.errors import ConfigError
 from pastil.learning.baselines import MeanVar, MeanVarConfig, PositionOnly, PositionOnlyConfig
 from pastil.learning.ha_pastil import HaPastil, HaPastilConfig
 from pastil.learning.learners import Learner
@@ -26,7 +27,7 @@ LEARNERS = Registry("learner", "pastil.learners", {
 
 def _entry(name: str) -> tuple[type, type]:
     if name not in LEARNERS:
-        raise ValueError(f"unknown learner {name!r}; expected one of: {', '.join(LEARNERS)}")
+        raise ConfigError(f"unknown learner {name!r}; expected one of: {', '.join(LEARNERS)}")
     return LEARNERS[name]
 
 
@@ -37,7 +38,7 @@ def learner_config(name: str, overrides: Mapping[str, Any] | None = None) -> Any
     fields = {f.name for f in dataclasses.fields(config_cls)}
     unknown = sorted(set(overrides) - fields)
     if unknown:
-        raise ValueError(f"unknown field(s) {unknown} for learner {name!r}; "
+        raise ConfigError(f"unknown field(s) {unknown} for learner {name!r}; "
                          f"expected some of: {', '.join(sorted(fields))}")
     return dataclasses.replace(config_cls(), **overrides)
 

@@ -20,6 +20,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.policy.dmp import check_trajectory
 
 
@@ -80,7 +81,7 @@ def errors_from(xi_ref: np.ndarray, xi_nc: np.ndarray, xi_corr: np.ndarray) -> E
 def segment(errors: Errors, none_threshold_m: float) -> np.ndarray:
     """Segment of every timestep and DOF (eq. 3.3 plus None), int8 codes of :class:`Segment`, shape (T, D)."""
     if not none_threshold_m >= 0.0:
-        raise ValueError(f"expected none_threshold_m >= 0, got {none_threshold_m!r}")
+        raise ConfigError(f"expected none_threshold_m >= 0, got {none_threshold_m!r}")
     E_a, E_r = errors.E_a, errors.E_r
     d = E_r - E_a
     beyond = E_r * d < 0.0

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pastil.errors import ConfigError
+
 
 def circle_arc(
     *,
@@ -37,13 +39,13 @@ def circle_arc(
     """
     if not (radius_m > 0 and duration_s > 0 and rate_hz > 0
             and np.isfinite([height_m, start_angle_rad, sweep_rad]).all()):
-        raise ValueError(
+        raise ConfigError(
             f"expected radius_m > 0, duration_s > 0, rate_hz > 0 and finite angles, got radius_m={radius_m!r}, "
             f"duration_s={duration_s!r}, rate_hz={rate_hz!r}"
         )
     n = int(round(duration_s * rate_hz)) + 1
     if n < 3:
-        raise ValueError(f"expected at least 3 samples, got duration_s * rate_hz = {duration_s * rate_hz:g}")
+        raise ConfigError(f"expected at least 3 samples, got duration_s * rate_hz = {duration_s * rate_hz:g}")
     t = np.linspace(0.0, duration_s, n)
     s = t / duration_s
     angle = start_angle_rad + sweep_rad * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)

@@ -14,6 +14,8 @@ import functools
 
 import numpy as np
 
+from pastil.errors import ConfigError
+
 
 def check_time_grid(t_s: np.ndarray, *, uniform: bool = False) -> np.ndarray:
     """Validate sample times and return them as a float array.
@@ -125,7 +127,7 @@ def pydmps_phase(n_steps: int, step: float, phase_decay: float, phase_floor: flo
     """
     decay = 1.0 - phase_decay * step
     if not 0.0 < decay < 1.0:
-        raise ValueError(f"expected 0 < phase_decay * step < 1 for the Euler phase, got {phase_decay * step:g}")
+        raise ConfigError(f"expected 0 < phase_decay * step < 1 for the Euler phase, got {phase_decay * step:g}")
     x = np.concatenate([[1.0], np.cumprod(np.full(int(n_steps) - 1, decay))])
     return np.maximum(x, phase_floor)
 

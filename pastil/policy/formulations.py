@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from pastil.errors import ConfigError
 from pastil.policy import dmp
 from pastil.policy import pydmps_release as rel
 from pastil.policy.features import check_time_grid, features_at, pydmps_phase_and_features, pydmps_psi
@@ -222,7 +223,7 @@ class PydmpsRelease:
     def fit(self, t_s, xi, config):
         dt = self.grid_dt(config, xi.shape[0])
         if rel.n_steps(dt) < 2:
-            raise ValueError(f"expected policy.pydmps_dt <= 0.5 (pydmps's grid needs 2 samples), got {dt!r}")
+            raise ConfigError(f"expected policy.pydmps_dt <= 0.5 (pydmps's grid needs 2 samples), got {dt!r}")
         y0 = xi[0].copy()
         goal = self.release.goal(y0, xi[-1].copy())
         _warn_degenerate(self.release, y0, xi[-1], goal)
@@ -290,8 +291,8 @@ FORMULATIONS: dict[str, Formulation] = {
 
 
 def canonical_name(name: str) -> str:
-    """The formulation's name, an old file's alias resolved; one-line ValueError for an unknown one."""
+    """The formulation's name, an old file's alias resolved; one-line ConfigError for an unknown one."""
     name = ALIASES.get(name, name)
     if name not in FORMULATIONS:
-        raise ValueError(f"unknown forcing mode {name!r}; expected one of: {', '.join(FORMULATIONS)}")
+        raise ConfigError(f"unknown forcing mode {name!r}; expected one of: {', '.join(FORMULATIONS)}")
     return name

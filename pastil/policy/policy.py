@@ -9,6 +9,7 @@ from typing import Protocol
 
 import numpy as np
 
+from pastil.errors import ConfigError, DemonstrationError
 from pastil.policy import dmp, stiffness
 from pastil.policy.features import check_time_grid
 from pastil.policy.formulations import FORMULATIONS, Formulation, canonical_name
@@ -66,22 +67,22 @@ class PolicyConfig:
 
     def __post_init__(self) -> None:
         if int(self.n_features) != self.n_features or self.n_features < 2:
-            raise ValueError(f"expected n_features an integer >= 2, got {self.n_features!r}")
+            raise ConfigError(f"expected n_features an integer >= 2, got {self.n_features!r}")
         if not 0.0 < self.phase_floor <= 1.0:
-            raise ValueError(f"expected 0 < phase_floor <= 1, got {self.phase_floor!r}")
+            raise ConfigError(f"expected 0 < phase_floor <= 1, got {self.phase_floor!r}")
         if not (self.alpha_z > 0.0 and self.phase_decay >= 0.0 and self.feature_width > 0.0 and self.ridge >= 0.0):
-            raise ValueError(
+            raise ConfigError(
                 "expected alpha_z > 0, phase_decay >= 0, feature_width > 0, ridge >= 0, got "
                 f"{self.alpha_z!r}, {self.phase_decay!r}, {self.feature_width!r}, {self.ridge!r}"
             )
         object.__setattr__(self, "forcing", canonical_name(self.forcing))
         if FORMULATIONS[self.forcing].widths_divide_by_phase_decay and not self.phase_decay > 0.0:
-            raise ValueError(f"expected phase_decay > 0 with forcing={self.forcing!r}, got {self.phase_decay!r}")
+            raise ConfigError(f"expected phase_decay > 0 with forcing={self.forcing!r}, got {self.phase_decay!r}")
         if self.pydmps_dt is not None and not 0.0 < self.pydmps_dt <= 0.5:
-            raise ValueError(f"expected 0 < pydmps_dt <= 0.5 or None, got {self.pydmps_dt!r}")
+            raise ConfigError(f"expected 0 < pydmps_dt <= 0.5 or None, got {self.pydmps_dt!r}")
         stiffness.check_bounds(self.stiffness_min_n_per_m, self.stiffness_max_n_per_m)
         if not self.stiffness_min_n_per_m <= self.initial_stiffness_n_per_m <= self.stiffness_max_n_per_m:
-            raise ValueError(
+            raise ConfigError(
                 f"expected initial stiffness within [{self.stiffness_min_n_per_m}, {self.stiffness_max_n_per_m}] "
                 f"N/m, got {self.initial_stiffness_n_per_m!r}"
             )
@@ -157,11 +158,21 @@ class Policy:
             Strictly increasing sample times; ``T >= n_features``.
         demo : array, shape (T, 6)
             Positions in metres, then a rotation vector in radians relative to the nominal orientation.
+
+        Raises
+        ------
+        pastil.errors.DemonstrationError
+            A demonstration of another shape, with times not strictly increasing, fewer than ``n_features``
+            samples, or NaN or inf in it.
         """
-        t = check_time_grid(t_s)
-        xi = dmp.check_trajectory("demo", demo, t.size)
+        try:
+            t = check_time_grid(t_s)
+            xi = dmp.check_trajectory("demo", demo, t.size)
+        except ValueError as exc:  # the checks of any array, said of the demonstration it came from
+            raise DemonstrationError(f"the demonstration: {exc}") from None
         if t.size < config.n_features:
-            raise ValueError(f"expected at least n_features = {config.n_features} samples, got {t.size}")
+            raise DemonstrationError(f"the demonstration: expected at least n_features = {config.n_features} "
+                                     f"samples, got {t.size}")
         t = t - t[0]
         fit = FORMULATIONS[config.forcing].fit(t, xi, config)
         w_k = stiffness.uniform_weights(config.n_features, config.initial_stiffness_n_per_m)

@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from pastil.errors import ConfigError
+
 #: Number of DOFs whose stiffness is learned (x, y, z).
 N_TRANSLATIONAL = 3
 
 
 def check_bounds(k_min_n_per_m: float, k_max_n_per_m: float) -> None:
-    """Raise ValueError unless 0 < k_min <= k_max, both finite."""
+    """Raise pastil.errors.ConfigError unless 0 < k_min <= k_max, both finite."""
     if not (np.isfinite(k_min_n_per_m) and np.isfinite(k_max_n_per_m) and 0.0 < k_min_n_per_m <= k_max_n_per_m):
-        raise ValueError(
+        raise ConfigError(
             f"expected stiffness bounds 0 < min <= max (N/m), got min={k_min_n_per_m!r}, max={k_max_n_per_m!r}"
         )
 

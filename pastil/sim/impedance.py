@@ -25,6 +25,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pastil.errors import ConfigError
+
 #: Closed-loop inertias of :class:`ImpedanceGains`: the robot's own Λ (ours) or the unit inertia of eq. 2.2 (thesis).
 INERTIA_MODES = ("robot", "unit")
 
@@ -62,14 +64,14 @@ class ImpedanceGains:
 
     def __post_init__(self):
         if self.inertia not in INERTIA_MODES:
-            raise ValueError(f"unknown inertia {self.inertia!r}; expected one of: {', '.join(INERTIA_MODES)}")
+            raise ConfigError(f"unknown inertia {self.inertia!r}; expected one of: {', '.join(INERTIA_MODES)}")
         for name in ("rotational_stiffness_nm_per_rad", "damping_ratio", "nullspace_stiffness_nm_per_rad",
                      "nullspace_damping_nms_per_rad", "max_spring_force_n"):
             value = getattr(self, name)
             if value is None and name == "max_spring_force_n":
                 continue
             if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+                raise ConfigError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -115,16 +117,16 @@ class ControllerConfig(ImpedanceGains):
         super().__post_init__()
         if isinstance(self.command_period_steps, bool) or int(self.command_period_steps) != self.command_period_steps \
                 or self.command_period_steps < 1:
-            raise ValueError(f"command_period_steps must be an integer >= 1, got {self.command_period_steps!r}")
+            raise ConfigError(f"command_period_steps must be an integer >= 1, got {self.command_period_steps!r}")
         if not 0.0 <= self.max_command_delay_s <= 0.1:
-            raise ValueError(f"max_command_delay_s must be in [0, 0.1] s, got {self.max_command_delay_s!r}")
+            raise ConfigError(f"max_command_delay_s must be in [0, 0.1] s, got {self.max_command_delay_s!r}")
         if isinstance(self.dynamics_every, bool) or int(self.dynamics_every) != self.dynamics_every \
                 or self.dynamics_every < 1:
-            raise ValueError(f"dynamics_every must be an integer >= 1, got {self.dynamics_every!r}")
+            raise ConfigError(f"dynamics_every must be an integer >= 1, got {self.dynamics_every!r}")
         if not self.max_joint_speed_ratio > 0.0:
-            raise ValueError(f"max_joint_speed_ratio must be > 0, got {self.max_joint_speed_ratio!r}")
+            raise ConfigError(f"max_joint_speed_ratio must be > 0, got {self.max_joint_speed_ratio!r}")
         if self.max_saturation_s is not None and not self.max_saturation_s > 0.0:
-            raise ValueError(f"max_saturation_s must be > 0 s or None, got {self.max_saturation_s!r}")
+            raise ConfigError(f"max_saturation_s must be > 0 s or None, got {self.max_saturation_s!r}")
 
 
 class TaskModel(NamedTuple):

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pastil._util.writing import write_file
+from pastil.errors import ConfigError
 
 #: The URDF every model starts from, relative to pybullet_data.
 BUNDLED_URDF = os.path.join("franka_panda", "panda.urdf")
@@ -145,11 +146,11 @@ ROBOT_MODELS: dict[str, RobotModel] = {
 
 
 def robot_model(name: str) -> RobotModel:
-    """The model registered as ``name``; an unknown name raises ValueError listing the valid ones."""
+    """The model registered as ``name``; an unknown name raises ConfigError listing the valid ones."""
     try:
         return ROBOT_MODELS[name]
     except KeyError:
-        raise ValueError(f"unknown robot model {name!r}; expected one of: {', '.join(ROBOT_MODELS)}") from None
+        raise ConfigError(f"unknown robot model {name!r}; expected one of: {', '.join(ROBOT_MODELS)}") from None
 
 
 def urdf_path(name: str, *, visuals: bool = True) -> str:

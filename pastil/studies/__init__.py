@@ -12,6 +12,8 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
+from pastil.errors import ConfigError
+
 #: Study name on the command line -> (module, what it reproduces). Longest first: a pool of few workers
 #: (``pastil reproduce``) then runs the interaction forces (140 trials of 3 s, about a minute) on one worker while
 #: the others fill the rest, instead of starting it last.
@@ -35,8 +37,11 @@ def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, for
     With ``gui``, its worlds are built in the process's one study window; a person closing that window stops the
     study with :class:`pastil.errors.PastilError` (one line, nothing written), as it stops a watched run.
     """
+    from pastil.run import check_seed
+
     if name not in STUDIES:
-        raise ValueError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
+        raise ConfigError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
+    check_seed(seed)  # numpy's own refusal of a negative seed would name no option
     module = importlib.import_module(STUDIES[name][0])
     if not gui:
         return module.run(Path(out_dir), seed=seed, gui=False, force=force)

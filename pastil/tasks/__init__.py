@@ -5,6 +5,7 @@ Besides these, a name may be a plugin's: an entry point of the group ``pastil.ta
 
 from __future__ import annotations
 
+from pastil.errors import ConfigError
 from pastil.plugins import Registry
 from pastil.tasks.base import Scene, Task
 from pastil.tasks.lift import LiftConfig, LiftTask
@@ -22,7 +23,7 @@ TASKS = Registry("task", "pastil.tasks", {
 def make_task(name: str, config=None) -> Task:
     """The task called ``name``, with its default configuration unless one is given."""
     if name not in TASKS:
-        raise ValueError(f"unknown task {name!r}; expected one of: {', '.join(TASKS)}")
+        raise ConfigError(f"unknown task {name!r}; expected one of: {', '.join(TASKS)}")
     cls, config_cls = TASKS[name]
     return cls(config if config is not None else config_cls())
 

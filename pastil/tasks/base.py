@@ -11,6 +11,7 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
 from pastil.sim import panda
@@ -30,6 +31,13 @@ GRIPPER_TILT_RAD = 0.4
 #: written with sqrt(0.5) for both of its components, as the orientation has always been computed.
 Q_GRIPPER_DOWN = tuple(quat_multiply(quat_from_rotvec([0.0, -GRIPPER_TILT_RAD, 0.0]),
                                      quat_multiply([0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)], panda.GRIPPER_DOWN_XYZW)))
+
+
+#: A camera, as :meth:`pastil.sim.world.World.camera` takes it: (target m, distance m, yaw deg, pitch deg).
+CameraView = tuple[tuple[float, float, float], float, float, float]
+
+#: The camera of a task that declares none (:attr:`Task.camera_view`): the workspace in front of the robot.
+DEFAULT_CAMERA_VIEW: CameraView = ((0.5, 0.0, 0.4), 1.3, 60.0, -30.0)
 
 
 #: A ready posture of the Panda (rad) that seeds the inverse kinematics of every start configuration.
@@ -114,6 +122,9 @@ class Task(Protocol):
     nominal_orientation_xyzw: tuple[float, float, float, float]
     #: Names in the scene's ``bodies`` that never move (a table): tracked, but not stored with the run.
     static_bodies: tuple[str, ...]
+    #: Optional, a class attribute: where a person watches it from in replays (``pastil render``), ``--gui`` and
+    #: ``pastil teach`` (:data:`CameraView`); a task without one is seen from :data:`DEFAULT_CAMERA_VIEW`.
+    camera_view: CameraView
 
     def demonstration(self, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
         """The initial demonstration: times (T,) from 0 at ``rate_hz`` and poses (T, 6)."""
@@ -147,7 +158,7 @@ def check_mass_range(range_kg: tuple[float, float]) -> None:
     """Refuse a mass range that is not 0 < low <= high (kg)."""
     lo, hi = range_kg
     if not 0 < lo <= hi:
-        raise ValueError(f"heavy_mass_range_kg must satisfy 0 < low <= high, got {range_kg}")
+        raise ConfigError(f"heavy_mass_range_kg must satisfy 0 < low <= high, got {range_kg}")
 
 
 def first_time_below(t_s: np.ndarray, z_m: np.ndarray, level_m: float) -> float | None:
@@ -179,7 +190,7 @@ TIME_COST_MIN_S = 2.0
 def check_push_duration(duration_s: float) -> None:
     """Refuse a Push-type episode no longer than t_min: eq. 4.2 normalises by t_max - t_min (t_max = duration)."""
     if not duration_s > TIME_COST_MIN_S:
-        raise ValueError(f"duration_s must exceed {TIME_COST_MIN_S} s, the t_min of the time cost (eq. 4.2), "
+        raise ConfigError(f"duration_s must exceed {TIME_COST_MIN_S} s, the t_min of the time cost (eq. 4.2), "
                          f"got {duration_s}")
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
 from pastil.tasks.base import (
@@ -52,7 +53,7 @@ class LiftConfig:
     def __post_init__(self):
         check_mass_range(self.heavy_mass_range_kg)
         if not abs(self.demo_z_rise_m) <= 0.05:
-            raise ValueError(f"demo_z_rise_m must be within +-0.05 m, got {self.demo_z_rise_m!r}")
+            raise ConfigError(f"demo_z_rise_m must be within +-0.05 m, got {self.demo_z_rise_m!r}")
 
 
 class LiftTask:
@@ -63,6 +64,8 @@ class LiftTask:
     cost_ranges = {"c_mse": (0.0, 10.0), "c_maxz": (0.0, 2.0), "c_s": (0.0, 1.0), "total": (0.0, 5.0)}
     nominal_orientation_xyzw = Q_GRIPPER_DOWN
     static_bodies = ()
+    #: The camera of replays, ``--gui`` and teaching: (target m, distance m, yaw deg, pitch deg).
+    camera_view = ((0.45, 0.0, 0.4), 1.0, 45.0, -25.0)
 
     def __init__(self, config: LiftConfig | None = None):
         self.config = config or LiftConfig()

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pastil.errors import ConfigError
+
 #: A standing person's maximum forward push at shoulder height (Appendix C, after [39]), N.
 HUMAN_MAX_FORCE_N = 297.0
 
@@ -42,12 +44,12 @@ class PDGains:
         for name in ("stiffness_n_per_m", "damping_n_s_per_m", "max_force_n"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
-                raise ValueError(f"oracle {name} must be a finite number >= 0, got {value!r}")
+                raise ConfigError(f"oracle {name} must be a finite number >= 0, got {value!r}")
         if self.max_force_n > HUMAN_MAX_FORCE_N:
-            raise ValueError(f"oracle max_force_n must be <= {HUMAN_MAX_FORCE_N} N (a standing person's maximum "
+            raise ConfigError(f"oracle max_force_n must be <= {HUMAN_MAX_FORCE_N} N (a standing person's maximum "
                              f"push, Appendix C), got {self.max_force_n}")
         if len(self.axes) != 3:
-            raise ValueError(f"oracle axes must be three booleans (x, y, z), got {self.axes!r}")
+            raise ConfigError(f"oracle axes must be three booleans (x, y, z), got {self.axes!r}")
 
 
 def pd_force(gains: PDGains, target_m, target_vel_m_per_s, pos_m, vel_m_per_s) -> np.ndarray:

@@ -69,6 +69,8 @@ class PushTask:
     cost_ranges = {"c_y": (0.0, 2.0), "c_t": (0.0, 1.0), "c_s": (0.0, 1.0), "penalty": (0.0, 0.0), "total": (0.0, 2.0)}
     nominal_orientation_xyzw = Q_GRIPPER_DOWN
     static_bodies = ("table",)
+    #: The camera of replays, ``--gui`` and teaching: (target m, distance m, yaw deg, pitch deg).
+    camera_view = ((0.6, 0.0, 0.4), 1.1, 60.0, -30.0)
 
     def __init__(self, config: PushConfig | None = None):
         self.config = config or PushConfig()

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.policy import PolicyConfig
 from pastil.tasks.base import (
     Q_GRIPPER_DOWN,
@@ -50,11 +51,11 @@ class ReuseConfig:
     def __post_init__(self):
         check_push_duration(self.duration_s)
         if self.speedup <= 0:
-            raise ValueError(f"speedup must be > 0, got {self.speedup}")
+            raise ConfigError(f"speedup must be > 0, got {self.speedup}")
         if self.switch_after_rounds < 0:
-            raise ValueError(f"switch_after_rounds must be >= 0, got {self.switch_after_rounds}")
+            raise ConfigError(f"switch_after_rounds must be >= 0, got {self.switch_after_rounds}")
         if not 0.0 <= self.cube_jitter_m <= 0.04:
-            raise ValueError(f"cube_jitter_m must be in [0, 0.04] m, got {self.cube_jitter_m}")
+            raise ConfigError(f"cube_jitter_m must be in [0, 0.04] m, got {self.cube_jitter_m}")
 
 
 class ReuseTask:
@@ -71,6 +72,8 @@ class ReuseTask:
     }
     nominal_orientation_xyzw = Q_GRIPPER_DOWN
     static_bodies = ("table",)
+    #: The camera of replays, ``--gui`` and teaching: (target m, distance m, yaw deg, pitch deg).
+    camera_view = ((0.6, 0.0, 0.45), 1.2, 90.0, -40.0)
 
     def __init__(self, config: ReuseConfig | None = None):
         self.config = config or ReuseConfig()

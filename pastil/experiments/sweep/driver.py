@@ -23,10 +23,16 @@ from typing import Callable, Iterator
 
 import h5py
 
-from pastil._util.writing import WriteError, remove_stale_partials
+from pastil._util.writing import remove_stale_partials
 from pastil.dataset import open_run, same_config, write_run
-from pastil.errors import DataFileError, PastilError
-from pastil.experiments.sweep.executor import Outcome, open_backend, sigterm_as_interrupt
+from pastil.errors import DataFileError, PastilError, WriteError
+from pastil.experiments.sweep.executor import (
+    Outcome,
+    check_timeout,
+    check_workers,
+    open_backend,
+    sigterm_as_interrupt,
+)
 from pastil.experiments.sweep.grid import Grid, RunSpec, resolve_runs
 from pastil.io import manifest as mf
 
@@ -163,13 +169,15 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
 
     Raises
     ------
-    pastil.errors.PastilError or ValueError
+    pastil.errors.PastilError
         Bad grid, another sweep's manifest without ``force``, a busy directory, an unreachable scheduler.
-    pastil._util.writing.WriteError
+    pastil.errors.WriteError
         A file could not be written: the sweep stopped there, every complete run kept, the manifest the last one
         written, the run that could not be written rescued (the message says where).
     """
     start = time.perf_counter()
+    check_workers(workers)  # bad values fail before the sweep directory is touched
+    check_timeout(scheduler_timeout_s)
     out = Path(out)
     runs = resolve_runs(grid)
     entries = [{"file": f"{RUNS}/{s.file_name}", "task": s.task, "learner": s.learner, "variant": s.variant,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import logging
+import math
 import multiprocessing
 import os
 import resource
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any, Iterator
 
 from pastil._util.threads import one_blas_thread_for_children
-from pastil.errors import PastilError, one_line_warnings
+from pastil.errors import ConfigError, PastilError, one_line_warnings
 from pastil.experiments.sweep.grid import RunSpec
 
 __all__ = ["Outcome", "Backend", "run_one", "open_backend", "INSTALL_HINT"]
@@ -125,6 +126,21 @@ class Backend:
             proc.terminate()
 
 
+def check_workers(workers: int | None) -> int:
+    """The number of local worker processes that ``workers`` asks for: 0 or None, one per core; a negative number or
+    a non-integer is refused."""
+    if isinstance(workers, bool) or (workers is not None and (int(workers) != workers or workers < 0)):
+        raise ConfigError(f"workers must be an integer >= 0 (0: one per core), got {workers!r}")
+    return int(workers) if workers else os.cpu_count() or 1
+
+
+def check_timeout(timeout_s: float) -> float:
+    """Refuse a scheduler timeout that is not a finite number of seconds > 0; return it."""
+    if not 0.0 < float(timeout_s) < math.inf:
+        raise ConfigError(f"the scheduler timeout must be a finite number of seconds > 0, got {timeout_s!r}")
+    return float(timeout_s)
+
+
 @contextlib.contextmanager
 def open_backend(workers: int | None = None, scheduler: str | None = None, *,
                  timeout_s: float = 5.0) -> Iterator[Backend]:
@@ -147,9 +163,7 @@ def open_backend(workers: int | None = None, scheduler: str | None = None, *,
         Dask is not installed (the message says how to install it), or the scheduler does not answer or refuses
         the client's certificate.
     """
-    workers = workers or os.cpu_count() or 1
-    if workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+    workers = check_workers(workers)
     if scheduler is None:
         pool = concurrent.futures.ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context("spawn"),

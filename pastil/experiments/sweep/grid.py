@@ -17,7 +17,9 @@ from typing import Any, Iterable, Mapping
 
 from pastil import config as cfgmod
 from pastil.config.profiles import check_profile
+from pastil.config.run_config import check_rounds
 from pastil.config.variants import VARIANTS
+from pastil.errors import ConfigError
 from pastil.learning import LEARNERS
 from pastil.tasks import TASKS
 
@@ -29,11 +31,11 @@ def parse_seeds(text: str | int | Iterable[int]) -> tuple[int, ...]:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         A descending range (``"5-2"``), a negative seed, or text that is not integers and ranges.
     """
     if isinstance(text, bool):
-        raise ValueError(f"seeds must be integers or ranges like 0-19, got {text!r}")
+        raise ConfigError(f"seeds must be integers or ranges like 0-19, got {text!r}")
     if isinstance(text, int):
         items: list[Any] = [text]
     elif isinstance(text, str):
@@ -46,12 +48,12 @@ def parse_seeds(text: str | int | Iterable[int]) -> tuple[int, ...]:
             lo_text, _, hi_text = item.partition("-")
             lo, hi = _seed(lo_text, text), _seed(hi_text, text)
             if hi < lo:
-                raise ValueError(f"seed range {item!r} is descending; expected low-high with low <= high, e.g. 2-5")
+                raise ConfigError(f"seed range {item!r} is descending; expected low-high with low <= high, e.g. 2-5")
             seeds.extend(range(lo, hi + 1))
         else:
             seeds.append(_seed(item, text))
     if not seeds:
-        raise ValueError("no seeds given; expected e.g. 0-19 or 0,3,5")
+        raise ConfigError("no seeds given; expected e.g. 0-19 or 0,3,5")
     return tuple(dict.fromkeys(seeds))
 
 
@@ -61,9 +63,9 @@ def _seed(item: Any, whole: Any) -> int:
     except (TypeError, ValueError):
         value = None
     if value is None or (isinstance(item, float) and item != value):
-        raise ValueError(f"seeds must be integers or ranges like 0-19, got {whole!r}")
+        raise ConfigError(f"seeds must be integers or ranges like 0-19, got {whole!r}")
     if value < 0:
-        raise ValueError(f"seeds must be >= 0, got {value} in {whole!r}")
+        raise ConfigError(f"seeds must be >= 0, got {value} in {whole!r}")
     return value
 
 
@@ -74,7 +76,7 @@ def parse_names(text: str | Iterable[str], registry: Mapping[str, Any], kind: st
         return tuple(registry)
     unknown = [name for name in items if name not in registry]
     if unknown or not items:
-        raise ValueError(f"unknown {kind} {unknown or items}; expected some of: {', '.join(registry)}, or all")
+        raise ConfigError(f"unknown {kind} {unknown or items}; expected some of: {', '.join(registry)}, or all")
     return tuple(dict.fromkeys(items))
 
 
@@ -107,9 +109,7 @@ class Block:
         object.__setattr__(self, "variants", parse_names(self.variants, VARIANTS, "variant"))
         object.__setattr__(self, "seeds", parse_seeds(self.seeds))
         object.__setattr__(self, "assignments", tuple(self.assignments))
-        if self.rounds is not None and (isinstance(self.rounds, bool) or int(self.rounds) != self.rounds
-                                        or self.rounds < 1):
-            raise ValueError(f"rounds must be an integer >= 1, got {self.rounds!r}")
+        check_rounds(self.rounds)
 
 
 #: Keys of a block in a TOML grid file, to the :class:`Block` field they set.
@@ -167,21 +167,21 @@ def choose_grid(preset: str | None = None, grid_file: str | os.PathLike | None =
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         None or more than one of the three, block fields beside a preset or file, an unknown preset.
     """
     if preset and grid_file:
-        raise ValueError("give --preset or --grid, not both")
+        raise ConfigError("give --preset or --grid, not both")
     if (preset or grid_file) and block:
-        raise ValueError(f"--{'/--'.join(block)} cannot change a preset or grid file; use --set and --rounds")
+        raise ConfigError(f"--{'/--'.join(block)} cannot change a preset or grid file; use --set and --rounds")
     if preset:
         if preset not in PRESETS:
-            raise ValueError(f"unknown preset {preset!r}; expected one of: {', '.join(PRESETS)}")
+            raise ConfigError(f"unknown preset {preset!r}; expected one of: {', '.join(PRESETS)}")
         return PRESETS[preset]
     if grid_file:
         return load_grid(grid_file)
     if "tasks" not in block:
-        raise ValueError("give --preset NAME, --grid FILE, or --tasks (with --learners, --variants, --seeds)")
+        raise ConfigError("give --preset NAME, --grid FILE, or --tasks (with --learners, --variants, --seeds)")
     return Grid((Block(**block),))
 
 
@@ -193,7 +193,7 @@ def load_grid(path: str | os.PathLike) -> Grid:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         An unreadable or invalid file, an unknown key (named, with the expected ones), or a bad value.
     """
     data = cfgmod.read_toml(path, "grid file")
@@ -203,18 +203,18 @@ def load_grid(path: str | os.PathLike) -> Grid:
         where = f"{os.fspath(path)}" + (f", block {i + 1}" if len(tables) > 1 else "")
         unknown = sorted(set(table) - set(_FILE_KEYS))
         if unknown:
-            raise ValueError(f"{where}: unknown grid key(s) {unknown}; expected some of: {', '.join(_FILE_KEYS)}")
+            raise ConfigError(f"{where}: unknown grid key(s) {unknown}; expected some of: {', '.join(_FILE_KEYS)}")
         if "tasks" not in table:
-            raise ValueError(f"{where}: a block needs 'tasks'")
+            raise ConfigError(f"{where}: a block needs 'tasks'")
         sets = table.get("set", [])
         if not isinstance(sets, list) or not all(isinstance(s, str) for s in sets):
-            raise ValueError(f"{where}: 'set' must be a list of \"key=value\" strings, got {sets!r}")
+            raise ConfigError(f"{where}: 'set' must be a list of \"key=value\" strings, got {sets!r}")
         try:
             blocks.append(Block(**{_FILE_KEYS[k]: v for k, v in table.items()}))
         except ValueError as exc:
-            raise ValueError(f"{where}: {exc}") from None
+            raise ConfigError(f"{where}: {exc}") from None
     if not blocks:
-        raise ValueError(f"{os.fspath(path)}: no block in the grid file")
+        raise ConfigError(f"{os.fspath(path)}: no block in the grid file")
     return Grid(tuple(blocks))
 
 
@@ -265,7 +265,7 @@ def resolve_runs(grid: Grid) -> list[RunSpec]:
 
     Raises
     ------
-    ValueError
+    pastil.errors.ConfigError
         A bad override (named by :func:`pastil.config.run_config.resolve_config`), or two blocks giving the same
         (task, learner, variant, seed) different configurations (they would share one file).
     """
@@ -283,6 +283,6 @@ def resolve_runs(grid: Grid) -> list[RunSpec]:
                         spec = RunSpec(task, learner, variant, seed, cfg, digest)
                         seen = runs.setdefault(spec.file_name, spec)
                         if seen.config_hash != digest:
-                            raise ValueError(f"the grid gives {spec.file_name} two configurations "
+                            raise ConfigError(f"the grid gives {spec.file_name} two configurations "
                                              f"({seen.config_hash} and {digest}); a run has one file")
     return list(runs.values())

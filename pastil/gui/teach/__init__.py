@@ -57,11 +57,20 @@ from pastil.gui.teach.input import (
     screen_axes,
     viewing_direction,
 )
-from pastil.gui.teach.session import TEACHER, Taught, TeachingSession, as_taught, check_display, check_start, teach
+from pastil.gui.teach.session import (
+    TEACHER,
+    Ended,
+    Taught,
+    TeachingSession,
+    as_taught,
+    check_display,
+    check_start,
+    teach,
+)
 from pastil.gui.teach.teacher import HumanTeacher, HumanTeacherConfig
 
 __all__ = ["TEACHER", "POLL_PERIOD_S", "EventSource", "GuiEvents", "PersonInput", "HumanTeacherConfig",
-           "HumanTeacher", "TeachingSession", "Taught", "pixel_ray", "plane_point", "viewing_direction",
+           "HumanTeacher", "TeachingSession", "Taught", "Ended", "pixel_ray", "plane_point", "viewing_direction",
            "screen_axes", "as_taught", "check_display", "check_start", "teach",
            # the events an event source speaks (PyBullet's encoding)
            "MOUSE_MOVE", "MOUSE_BUTTON", "LEFT_BUTTON", "KEY_IS_DOWN", "KEY_WAS_TRIGGERED", "KEY_WAS_RELEASED",

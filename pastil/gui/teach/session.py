@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import enum
 import math
 import signal
 import sys
@@ -149,7 +150,7 @@ class TeachingSession:
     def save(self, make_record: Callable[[], RunRecord]) -> None:
         """Write the record that ``make_record`` makes, as taught by a person, to the run file; Ctrl-C waits until
         it is written, so that the file always holds the last record made. A file that cannot be written ends the
-        session with :class:`pastil._util.writing.WriteError`, the record kept in the rescue folder it names."""
+        session with :class:`pastil.errors.WriteError`, the record kept in the rescue folder it names."""
         with _interrupts_deferred():
             record = as_taught(make_record(), self.teacher.config)
             write_run(self.path, record, force=True)
@@ -254,6 +255,26 @@ def as_taught(record: RunRecord, config: HumanTeacherConfig) -> RunRecord:
 
 # -- a whole session ----------------------------------------------------------------------------------------------
 
+class Ended(enum.Enum):
+    """How a teaching session ended, with the exit status of ``pastil teach`` that says it.
+
+    A stop, a closed window or every round done are the person's choice (0); an interrupt is Ctrl-C's 130; a
+    simulation that diverged is a failure (1). ``str()`` is the words the command line says it in.
+    """
+
+    DONE = "done", 0
+    STOPPED = "stopped", 0
+    WINDOW_CLOSED = "window closed", 0
+    INTERRUPTED = "interrupted", 130
+    UNSTABLE = "unstable", 1
+
+    def __init__(self, words: str, exit_status: int):
+        self.words, self.exit_status = words, exit_status
+
+    def __str__(self) -> str:
+        return self.words
+
+
 @dataclass(frozen=True)
 class Taught:
     """How a teaching session ended, and what it kept.
@@ -264,14 +285,14 @@ class Taught:
         The run file; None when no round was accepted (nothing is written).
     record : RunRecord or None
         What the file holds.
-    ended : str
-        ``"done"`` (every round), ``"stopped"`` (Q), ``"interrupted"`` (Ctrl-C), ``"window closed"`` or
-        ``"unstable"`` (the simulation diverged, e.g. under too hard a push; the reason was said).
+    ended : Ended
+        ``DONE`` (every round), ``STOPPED`` (Q), ``INTERRUPTED`` (Ctrl-C), ``WINDOW_CLOSED`` or ``UNSTABLE`` (the
+        simulation diverged, e.g. under too hard a push; the reason was said).
     """
 
     path: Path | None
     record: RunRecord | None
-    ended: str
+    ended: Ended
 
 
 def check_display() -> None:
@@ -350,18 +371,18 @@ def teach(task: str, learner: str, *, seed: int = 0, out_dir: Path = Path("data/
             record = run_experiment(task, learner, cfg, seed, variant=variant, viewer=session, start=start,
                                     session=session)
         except _Stopped:
-            ended = "stopped"
+            ended = Ended.STOPPED
         except KeyboardInterrupt:
-            ended = "interrupted"
+            ended = Ended.INTERRUPTED
         except UnstableSimulationError as exc:  # e.g. the robot pushed to ten times its joints' rated speeds
             say(f"{exc}; the session ends")
-            ended = "unstable"
+            ended = Ended.UNSTABLE
         except SimulatorError:  # PyBullet's, once its window is closed; anything else is a bug to see
             if window is None or not window.was_closed():
                 raise
-            ended = "window closed"
+            ended = Ended.WINDOW_CLOSED
         else:
             session.save(lambda: record)  # its final evaluation, shown, gives the last checkpoint's data again
-            ended = "done"
+            ended = Ended.DONE
     saved = session.saved
     return Taught(None if saved is None else path, saved, ended)

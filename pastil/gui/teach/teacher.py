@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pastil.errors import ConfigError
 from pastil.gui.teach.input import POLL_PERIOD_S, PUSH_KEYS, PersonInput, plane_point
 from pastil.tasks.oracles import PDGains, pd_force
 from pastil.teachers import RoundView
@@ -37,10 +38,10 @@ class HumanTeacherConfig:
 
     def __post_init__(self):
         if not self.handle_velocity_window_s >= POLL_PERIOD_S:
-            raise ValueError(f"handle_velocity_window_s must be >= {POLL_PERIOD_S} s (one poll), got "
+            raise ConfigError(f"handle_velocity_window_s must be >= {POLL_PERIOD_S} s (one poll), got "
                              f"{self.handle_velocity_window_s!r}")
         if not self.key_forces_n or not all(0.0 < f <= self.handle.max_force_n for f in self.key_forces_n):
-            raise ValueError(f"key_forces_n must be forces in (0, {self.handle.max_force_n:g}] N, got "
+            raise ConfigError(f"key_forces_n must be forces in (0, {self.handle.max_force_n:g}] N, got "
                              f"{self.key_forces_n!r}")
 
 
