@@ -27,7 +27,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     tune.add_argument("--seeds", help="tuning seeds and ranges, >= 1000 (reported runs use seeds from "
                                                    "0), e.g. 1000-1002 or 1000,1005 (default 1000-1002)")
     tune.add_argument("--workers", type=int, default=1,
-                      help="parallel processes: 1 runs every candidate in this one, 0 one per core")
+                      help="parallel processes: 1 runs every candidate in this one, 0 for one per core")
     tune.add_argument("--profile", default="default", help=f"the profile tuned under: {profile_help()}")
     tune.add_argument("--rounds", type=int,
                       help="correction rounds of every run, an integer >= 1 (default: the task's)")
