@@ -21,14 +21,16 @@ $(VENV)/.installed-test: $(VENV)/.installed
 reproduce: $(VENV)/.installed
 	$(BIN)/pastil reproduce
 
+# every test (-m "" lifts setup.cfg's "not slow"), on every core: the users of the small reproduction share one
+# worker, which makes it once (tests/conftest.py)
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check . && $(BIN)/lint-imports
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m "" -n auto --dist loadgroup --durations=25
 
-# the fast tier for a developer's loop (under 3 minutes on 2 cores): every test not marked slow
+# the fast tier for a developer's loop (under 3 minutes on 2 cores): every test not marked slow, as plain pytest
 test-fast: $(VENV)/.installed-test
 	$(BIN)/ruff check . && $(BIN)/lint-imports
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -n auto --dist loadgroup --durations=25
 
 docs: $(VENV)/.installed-test
 	$(BIN)/pastil reproduce

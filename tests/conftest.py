@@ -33,8 +33,18 @@ def reproduction(tmp_path_factory):
 
 
 def pytest_collection_modifyitems(items):
-    """A test of the small reproduction is slow wherever it is (``make test-fast`` leaves it out): the fixture
-    runs the whole smoke reproduction."""
+    """Tiers and workers (setup.cfg's markers): a test of the small reproduction, of the docs or of a display is
+    slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
+
+    Under pytest-xdist (``make test``: ``--dist loadgroup``) the tests that share a session's one resource run on
+    one worker: every user of the small reproduction (each worker would otherwise make its own), and the display
+    tests (each Xvfb server listens on a fixed display number).
+    """
     for item in items:
-        if "reproduction" in getattr(item, "fixturenames", ()):
+        uses_reproduction = "reproduction" in getattr(item, "fixturenames", ())
+        if uses_reproduction or item.get_closest_marker("docs") or item.get_closest_marker("gui"):
             item.add_marker(pytest.mark.slow)
+        if uses_reproduction:
+            item.add_marker(pytest.mark.xdist_group("reproduction"))
+        elif item.get_closest_marker("gui"):
+            item.add_marker(pytest.mark.xdist_group("display"))

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
-pytestmark = pytest.mark.slow
+#: Builds the docs from a whole reproduction: the full tier only (`make test`), not `make test-fast`.
+pytestmark = pytest.mark.docs
 
 
 pytest.importorskip("myst_nb")

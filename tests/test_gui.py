@@ -37,6 +37,7 @@ def test_without_a_display_the_gui_is_refused_at_once_in_one_line(display, monke
     assert not list(tmp_path.glob("*.h5"))
 
 
+@pytest.mark.gui
 @pytest.mark.skipif(shutil.which("Xvfb") is None, reason="needs Debian's xvfb for a display")
 def test_with_a_display_the_check_passes(monkeypatch):
     server = subprocess.Popen(["Xvfb", ":4343", "-screen", "0", "640x480x24"], stdout=subprocess.DEVNULL,
@@ -169,6 +170,7 @@ def _assert_identical(a, b, where="record"):
         assert a == b, where
 
 
+@pytest.mark.gui
 def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the_data_of_a_headless_one(
         display, monkeypatch):
     cfg = resolve_config("lift", "pastil", assignments=["task.duration_s=0.5"], rounds=1)
@@ -211,6 +213,7 @@ def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the
     _assert_identical(watched, run_experiment("lift", "pastil", cfg, seed=0))
 
 
+@pytest.mark.gui
 def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(display, monkeypatch, tmp_path):
     monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
     windows = []
@@ -227,6 +230,7 @@ def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(disp
     assert windows[0].client is None and not list(tmp_path.glob("*.h5"))
 
 
+@pytest.mark.gui
 def test_a_watched_study_builds_all_its_worlds_in_one_window(display, monkeypatch):
     from pastil.studies import repeatability
 
@@ -247,6 +251,7 @@ def test_a_watched_study_builds_all_its_worlds_in_one_window(display, monkeypatc
         np.testing.assert_array_equal(a.pose, b.pose)
 
 
+@pytest.mark.gui
 def test_closing_the_window_mid_study_stops_it_in_one_line_and_writes_nothing(display, monkeypatch, tmp_path, capsys):
     from pastil.studies import repeatability
 

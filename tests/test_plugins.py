@@ -7,6 +7,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import importlib
+import os
 import subprocess
 import sys
 import textwrap
@@ -111,16 +112,19 @@ def _pip(*args: str) -> None:
 
 @pytest.fixture(scope="module")
 def plugin(tmp_path_factory):
-    """The plugin, installed into the running environment for this module's tests and uninstalled after them,
-    whether they pass or not."""
-    # --force-reinstall: a copy left by an interrupted run is replaced, not kept
-    _pip("install", "--no-index", "--no-deps", "--force-reinstall", _wheel(tmp_path_factory.mktemp("plugin")))
-    try:
-        importlib.invalidate_caches()  # the import system caches folder listings; pip changed site-packages
+    """The plugin, installed with pip into a folder of its own that this process's path (and its children's) holds
+    for the module's tests, and leaves after them, whether they pass or not.
+
+    Not into the environment itself: other test processes share it (``make test`` runs on every core), and a
+    learner appearing mid-run in their registries would change what they see.
+    """
+    target = tmp_path_factory.mktemp("site-packages")
+    _pip("install", "--no-index", "--no-deps", "--target", str(target), _wheel(tmp_path_factory.mktemp("plugin")))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.syspath_prepend(str(target))  # invalidates the import system's cached folder listings too
+        mp.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(target), os.environ.get("PYTHONPATH")])))
         yield
-    finally:
-        _pip("uninstall", "-y", DIST)
-        importlib.invalidate_caches()
+    importlib.invalidate_caches()
 
 
 def test_a_built_in_name_wins_and_a_name_two_plugins_register_is_refused(monkeypatch):
