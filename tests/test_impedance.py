@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pastil.sim.impedance import ImpedanceGains, clamp_torque, damping_matrix, impedance_torque, task_model
+from pastil.sim.impedance import INERTIAS, ImpedanceGains, clamp_torque, damping_matrix, impedance_torque, task_model
 from pastil.sim.rotations import (
     orientation_error,
     pose_from_position_quat,
@@ -218,5 +218,16 @@ def test_pose_convention_round_trips_through_the_nominal_orientation():
 def test_gains_refuse_negative_values_and_unknown_inertias():
     with pytest.raises(ValueError, match="damping_ratio"):
         ImpedanceGains(damping_ratio=-1.0)
-    with pytest.raises(ValueError, match="inertia"):
+    with pytest.raises(ValueError, match="unknown inertia 'identity'; expected one of: robot, unit"):
         ImpedanceGains(inertia="identity")
+
+
+def test_each_inertia_is_one_strategy_of_the_table_chosen_by_its_name():
+    assert list(INERTIAS) == ["robot", "unit"]
+    for name, wrench in INERTIAS.items():
+        gains = ImpedanceGains(inertia=name)
+        assert gains.task_wrench is wrench and gains.task_wrench is gains.task_wrench
+    # the strategy looked up is no setting: equality and hashing of the gains ignore it
+    looked_up = ImpedanceGains(inertia="unit")
+    assert looked_up.task_wrench is INERTIAS["unit"]
+    assert looked_up == ImpedanceGains(inertia="unit") and hash(looked_up) == hash(ImpedanceGains(inertia="unit"))

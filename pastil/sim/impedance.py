@@ -1,7 +1,8 @@
 r"""Cartesian impedance control in torque mode (thesis eq. 2.1-2.3), a pure function of state, model and targets.
 
 Nothing here calls PyBullet: the model matrices (J, M, bias) come in as arrays, so the law is tested against a fake
-model as well as in simulation. Two closed-loop inertias are available (``ImpedanceGains.inertia``):
+model as well as in simulation. Two closed-loop inertias are available, each a function of :data:`INERTIAS` chosen once
+by name (``ImpedanceGains.inertia``), as the DMP formulations are (:data:`pastil.policy.formulations.FORMULATIONS`):
 
 ``"robot"`` (ours, the default): the robot keeps its own Cartesian inertia (K_M = Λ in eq. 2.2), which needs no
 force/torque sensor and makes K a physical stiffness (a static force F deflects the end effector by F/K):
@@ -20,13 +21,11 @@ damping design) and the dynamically consistent nullspace projector is Nᵀ = I �
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
-
-#: Closed-loop inertias of :class:`ImpedanceGains`: the robot's own Λ (ours) or the unit inertia of eq. 2.2 (thesis).
-INERTIA_MODES = ("robot", "unit")
 
 
 @dataclass(frozen=True)
@@ -61,8 +60,8 @@ class ImpedanceGains:
     max_spring_force_n: float | None = 100.0
 
     def __post_init__(self):
-        if self.inertia not in INERTIA_MODES:
-            raise ValueError(f"unknown inertia {self.inertia!r}; expected one of: {', '.join(INERTIA_MODES)}")
+        if self.inertia not in INERTIAS:
+            raise ValueError(f"unknown inertia {self.inertia!r}; expected one of: {', '.join(INERTIAS)}")
         for name in ("rotational_stiffness_nm_per_rad", "damping_ratio", "nullspace_stiffness_nm_per_rad",
                      "nullspace_damping_nms_per_rad", "max_spring_force_n"):
             value = getattr(self, name)
@@ -70,6 +69,11 @@ class ImpedanceGains:
                 continue
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+    @functools.cached_property
+    def task_wrench(self) -> "TaskWrench":
+        """The closed-loop inertia's task wrench, looked up once in :data:`INERTIAS` by :attr:`inertia`."""
+        return INERTIAS[self.inertia]
 
 
 @dataclass(frozen=True)
@@ -165,6 +169,44 @@ def damping_matrix(inertia_sqrt: np.ndarray, stiffness: np.ndarray, damping_rati
     return damping_ratio * (inertia_sqrt * k_sqrt + k_sqrt[:, None] * inertia_sqrt)
 
 
+#: The task wrench of a closed-loop inertia: ``(model, spring, k_sqrt, twist_error, accel_ff, gains) -> (6,)``, from
+#: the TaskModel, the spring K Δx (which it may cap in place), K^½, Δv, v̇_d and the gains.
+TaskWrench = Callable[["TaskModel", np.ndarray, np.ndarray, np.ndarray, np.ndarray, ImpedanceGains], np.ndarray]
+
+
+def robot_inertia_wrench(model: TaskModel, spring: np.ndarray, k_sqrt: np.ndarray, twist_error: np.ndarray,
+                         accel_ff: np.ndarray, gains: ImpedanceGains) -> np.ndarray:
+    """K_M = Λ (ours): Λ v̇_d + D Δv + sat(K Δx), the translational spring force capped in norm."""
+    cap = gains.max_spring_force_n
+    if cap is not None:
+        f2 = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]
+        if f2 > cap * cap:
+            spring[:3] *= cap / np.sqrt(f2)
+    # D Δv = ζ (Λ^½ (K^½ Δv) + K^½ (Λ^½ Δv)) without forming D (the same D as damping_matrix, tested): the law runs
+    # every 1 ms step on 6-vectors, where each numpy call costs more than its arithmetic, so it uses few calls and
+    # ``.dot`` (half the overhead of ``@`` at this size).
+    s = model.inertia_sqrt
+    return (spring + model.inertia.dot(accel_ff)
+            + gains.damping_ratio * (s.dot(k_sqrt * twist_error) + k_sqrt * s.dot(twist_error)))
+
+
+def unit_inertia_wrench(model: TaskModel, spring: np.ndarray, k_sqrt: np.ndarray, twist_error: np.ndarray,
+                        accel_ff: np.ndarray, gains: ImpedanceGains) -> np.ndarray:
+    """K_M = I (the thesis's eq. 2.1-2.2 with h_e = 0): every term an acceleration, mapped to a wrench by Λ; the cap
+    on the commanded translational spring wrench (Λ K Δx)[:3]."""
+    cap = gains.max_spring_force_n
+    if cap is not None:
+        f = model.inertia[:3].dot(spring)
+        f2 = f.dot(f)
+        if f2 > cap * cap:
+            spring = spring * (cap / np.sqrt(f2))
+    return model.inertia.dot(accel_ff + 2.0 * gains.damping_ratio * k_sqrt * twist_error + spring)
+
+
+#: Every closed-loop inertia by name: the robot's own Λ (ours, the default) or the unit inertia of eq. 2.2 (thesis).
+INERTIAS: dict[str, TaskWrench] = {"robot": robot_inertia_wrench, "unit": unit_inertia_wrench}
+
+
 def impedance_torque(
     jacobian: np.ndarray,
     model: TaskModel,
@@ -193,28 +235,7 @@ def impedance_torque(
     dq : (7,) joint velocities, rad/s.
     gains : the fixed gains (damping ratio, nullspace spring and damper).
     """
-    # D Δv = ζ (Λ^½ (K^½ Δv) + K^½ (Λ^½ Δv)) without forming D (the same D as damping_matrix, tested): the law runs
-    # every 1 ms step on 6-vectors, where each numpy call costs more than its arithmetic, so it uses few calls and
-    # ``.dot`` (half the overhead of ``@`` at this size).
-    k_sqrt = np.sqrt(stiffness)
-    spring = stiffness * pose_error
-    cap = gains.max_spring_force_n
-    if gains.inertia == "robot":
-        if cap is not None:
-            f2 = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]
-            if f2 > cap * cap:
-                spring[:3] *= cap / np.sqrt(f2)
-        s = model.inertia_sqrt
-        wrench = (spring + model.inertia.dot(accel_ff)
-                  + gains.damping_ratio * (s.dot(k_sqrt * twist_error) + k_sqrt * s.dot(twist_error)))
-    else:
-        # eq. 2.1-2.2 with K_M = I and h_e = 0: every term is an acceleration, mapped to a wrench by Λ
-        if cap is not None:
-            f = model.inertia[:3].dot(spring)
-            f2 = f.dot(f)
-            if f2 > cap * cap:
-                spring = spring * (cap / np.sqrt(f2))
-        wrench = model.inertia.dot(accel_ff + 2.0 * gains.damping_ratio * k_sqrt * twist_error + spring)
+    wrench = gains.task_wrench(model, stiffness * pose_error, np.sqrt(stiffness), twist_error, accel_ff, gains)
     posture = gains.nullspace_stiffness_nm_per_rad * posture_error - gains.nullspace_damping_nms_per_rad * dq
     return wrench.dot(jacobian) + model.nullspace_t.dot(posture) + bias
 
