@@ -7,16 +7,20 @@ their difference is the correction alone (section 3.2, Appendix B).
 Every execution rebuilds its world from scratch, so the same configuration and seed give bit-identical data in any
 process, and watched in the GUI or not (:mod:`pastil.gui.viewer`: one window for the whole run, each execution rebuilt
 in it).
+
+Whatever watches a run, or takes part in it, is one :class:`RunHooks` object, after dm_control's ``composer.Task``:
+named hooks that do nothing by default, which a subclass overrides. The progress bar of ``pastil run``, the live
+viewer (:class:`pastil.gui.viewer.Viewer`) and a person teaching (:class:`pastil.gui.teach.TeachingSession`) are
+each one; several are one through :func:`combine`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import dataclasses
 import functools
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -25,7 +29,6 @@ from pastil.config.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.dataset import write_run
 from pastil.episode import EpisodeRecord, execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
-from pastil.gui.viewer import Viewer, check_speed
 from pastil.io.provenance import ensure_writable
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
@@ -34,24 +37,167 @@ from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
 
+if TYPE_CHECKING:
+    from pastil.sim.world import GuiWindow
+
+#: A scene watcher (:attr:`pastil.tasks.base.Scene.watchers`): called after each control step with the step's index,
+#: its time (s), the world and the execution's events so far.
+Watcher = Callable[[int, float, World, list], None]
+
+
+@dataclasses.dataclass(frozen=True)
+class Stage:
+    """Which execution of a run this is.
+
+    Attributes
+    ----------
+    name : str
+        ``'nc'`` and ``'corr'`` (a round's ξ_nc and ξ_corr), ``'final'`` (the evaluation after the last round) or
+        ``'constant <K> N/m'`` (a constant-stiffness evaluation of the final policy).
+    round_index : int
+        The round; for an evaluation, the rounds done before it.
+    rounds : int
+        The rounds the run makes.
+    """
+
+    name: str
+    round_index: int
+    rounds: int
+
+    @property
+    def label(self) -> str:
+        """What executes, in words (the viewer's label, and the reason of an unstable execution)."""
+        if self.name in ("nc", "corr"):
+            return f"round {self.round_index}, xi_{self.name}"
+        return "final evaluation" if self.name == "final" else f"{self.name} evaluation"
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Execution:
+    """An execution about to run, as :meth:`RunHooks.on_execution` sees it: its scene is built in ``world``.
+
+    Attributes
+    ----------
+    stage : Stage
+        Which execution of the run it is.
+    task_name : str
+        The task's registered name.
+    world : pastil.sim.world.World
+        The world it runs in (built in :attr:`RunHooks.window`, if any).
+    reference : array, shape (n_ctrl, 6)
+        The reference pose at the control rate (position m first).
+    stiffness : array, shape (n_ctrl, 3)
+        The translational stiffness at the control rate, N/m.
+    stiffness_bounds_n_per_m : (float, float)
+        The run's stiffness bounds.
+    """
+
+    stage: Stage
+    task_name: str
+    world: World
+    reference: np.ndarray
+    stiffness: np.ndarray
+    stiffness_bounds_n_per_m: tuple[float, float]
+
+
+class RunHooks:
+    """What watches a run of Algorithm 1, or takes part in it: every hook does nothing by default, and a subclass
+    overrides those it needs (:func:`run_experiment`). A hook may end the run by raising.
+
+    Attributes
+    ----------
+    window : pastil.sim.world.GuiWindow or None
+        The window every execution is built in; None (the default): headless.
+    teacher : teacher or None
+        Who corrects every ξ_corr (:mod:`pastil.teachers`); None (the default): the configuration's ``teacher``.
+    """
+
+    window: GuiWindow | None = None
+    teacher = None
+
+    def on_execution(self, execution: Execution) -> Watcher | None:
+        """Before each execution, its scene built: return a watcher to call after every control step, or None (the
+        default, and then the execution does no work for the hooks at all)."""
+        return None
+
+    def before_correction(self, round_index: int) -> None:
+        """Before each ξ_corr of round ``round_index``."""
+
+    def accept_correction(self, round_index: int) -> bool:
+        """After each ξ_corr of round ``round_index``: whether to learn from it (True, the default) or execute the
+        correction again, under the same draws, before the update (False)."""
+        return True
+
+    def after_round(self, done: RoundRecord, make_record: Callable[[], RunRecord]) -> None:
+        """After each round's update: ``done`` is its record, and ``make_record()`` makes the run record of the rounds
+        so far (their final evaluation executed headless, under the draws that a run of that many rounds makes);
+        it simulates only if called."""
+
+
+class _Combined(RunHooks):
+    """Several hooks as one (:func:`combine`)."""
+
+    def __init__(self, hooks: tuple[RunHooks, ...]):
+        self.hooks = hooks
+
+    @property
+    def window(self) -> GuiWindow | None:  # asked when needed: a viewer opens its window when first asked
+        return next((h.window for h in self.hooks if h.window is not None), None)
+
+    @property
+    def teacher(self):
+        return next((h.teacher for h in self.hooks if h.teacher is not None), None)
+
+    def on_execution(self, execution: Execution) -> Watcher | None:
+        watchers = [w for w in (h.on_execution(execution) for h in self.hooks) if w is not None]
+        if not watchers:
+            return None
+
+        def watcher(k: int, t_s: float, world: World, events: list) -> None:
+            for each in watchers:
+                each(k, t_s, world, events)
+
+        return watcher
+
+    def before_correction(self, round_index: int) -> None:
+        for h in self.hooks:
+            h.before_correction(round_index)
+
+    def accept_correction(self, round_index: int) -> bool:
+        return all([h.accept_correction(round_index) for h in self.hooks])  # every one asked
+
+    def after_round(self, done: RoundRecord, make_record: Callable[[], RunRecord]) -> None:
+        for h in self.hooks:
+            h.after_round(done, make_record)
+
+
+def combine(*hooks: RunHooks | None) -> RunHooks:
+    """One hooks object that calls each of ``hooks`` (None ones left out) in order: a correction is accepted when
+    every one accepts it; the window and the teacher are the first one's that has one."""
+    given = tuple(h for h in hooks if h is not None)
+    return given[0] if len(given) == 1 else _Combined(given)
+
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
-                 cfg: RunConfig, *, viewer: Viewer | None = None, label: str = "",
+                 cfg: RunConfig, *, hooks: RunHooks | None = None, stage: Stage | None = None,
                  command_seed: tuple[int, ...] = (0,)) -> EpisodeRecord:
     """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
-    under ``cfg``'s controller; with a ``viewer``, in its window, which shows it labelled ``label``. The record
-    holds the scene's events. ``command_seed`` seeds the command delays of a delayed command link (the run's seed,
-    round and execution, so that each execution draws its own and a run is bit-identical given its seed).
+    under ``cfg``'s controller; with ``hooks``, in their window, and shown to their :meth:`RunHooks.on_execution`
+    as ``stage``. The record holds the scene's events. ``command_seed`` seeds the command delays of a delayed
+    command link (the run's seed, round and execution, so that each execution draws its own and a run is
+    bit-identical given its seed).
 
-    An unstable simulation is re-raised with ``label`` (which round, which execution) in its reason.
+    An unstable simulation is re-raised with the stage's label (which round, which execution) in its reason.
     """
-    window = None if viewer is None else viewer.window
-    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=window,
+    hooks = hooks or RunHooks()
+    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=hooks.window,
                box_friction=cfg.contact_friction) as world:
         scene = task.build(world, draws)
-        if viewer is not None:
-            scene.watchers.append(viewer.watch(world, task.name, label, reference, stiffness,
-                                               cfg.stiffness_bounds_n_per_m))
+        if stage is not None:
+            watcher = hooks.on_execution(Execution(stage, task.name, world, reference, stiffness,
+                                                   cfg.stiffness_bounds_n_per_m))
+            if watcher is not None:
+                scene.watchers.append(watcher)
         try:
             record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
                              force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies,
@@ -59,9 +205,9 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
                              stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
                              command_rng=np.random.default_rng(np.random.SeedSequence(command_seed)))
         except UnstableSimulationError as exc:
-            if not label:
+            if stage is None:
                 raise
-            raise UnstableSimulationError(f"{label}: {exc.reason}", exc.time_s) from None
+            raise UnstableSimulationError(f"{stage.label}: {exc.reason}", exc.time_s) from None
     return dataclasses.replace(record, events=tuple(scene.events))
 
 
@@ -84,31 +230,25 @@ def check_seed(seed) -> None:
 
 
 def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int, *, variant: str = "default",
-                   progress: Callable[[str, int, int], None] | None = None,
-                   viewer: Viewer | None = None, start: RunRecord | None = None, session=None) -> RunRecord:
+                   start: RunRecord | None = None, hooks: RunHooks | None = None) -> RunRecord:
     """Run Algorithm 1 and return its record (nothing is written here; see :func:`pastil.dataset.write_run`).
 
     Parameters
     ----------
-    progress : callable, optional
-        ``progress(stage, round_index, rounds)`` before each execution (stage: 'nc', 'corr', 'final', ...).
-    viewer : pastil.gui.viewer.Viewer, optional
-        Show every execution in its window (the data are the same without it).
     start : RunRecord, optional
         Continue from this run's policy: the weights after its last round and its learner's state (the learner's
         ``load_state``); the demonstration still gives the DMPs' start and goal. ``w_k0`` and ``w_p0`` are then
         the weights continued from.
-    session : pastil.gui.teach.TeachingSession, optional
-        A person teaching (``pastil teach``): ``session.teacher`` corrects instead of ``cfg.teacher``;
-        ``session.before_correction(i)`` is called before each ξ_corr and ``session.accept(i)`` after it (False:
-        the same ξ_corr again, before the update); either may end the run by raising. After each accepted round,
-        ``session.checkpoint(make_record)`` can make the record of the rounds so far: their final evaluation,
-        executed headless, with the draws that a run of that many rounds makes.
+    hooks : RunHooks, optional
+        What watches the run or takes part in it (a progress bar, the live viewer, a person teaching; several
+        through :func:`combine`): its window shows every execution (the data are the same without it), its teacher
+        corrects instead of ``cfg.teacher``, and its hooks are called between executions.
     """
     check_seed(seed)
+    hooks = hooks or RunHooks()
     task = make_task(task_name, cfg.task)
     learner = make_learner(learner_name, cfg.learner)
-    teacher = make_teacher(cfg.teacher) if session is None else session.teacher
+    teacher = make_teacher(cfg.teacher) if hooks.teacher is None else hooks.teacher
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     n_ctrl = int(round(task.config.duration_s / cfg.control_dt_s))
     t_ctrl = np.arange(n_ctrl) * cfg.control_dt_s
@@ -119,26 +259,24 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
         policy = dataclasses.replace(policy, w_k=last.w_k, w_p=last.w_p)
         learner.load_state(start.learner_state)
     w_k0, w_p0 = policy.w_k.copy(), policy.w_p.copy()
-    note = progress or (lambda stage, i, n: None)
     k_max = cfg.policy.stiffness_max_n_per_m
 
     def finish(done: list[RoundRecord], learned: Policy, draw_from: np.random.Generator,
-               shown_in: Viewer | None) -> RunRecord:
+               shown_to: RunHooks) -> RunRecord:
         """The record of the rounds ``done``, ``learned`` evaluated after them under the next draws of
-        ``draw_from``, in ``shown_in``'s window if any."""
+        ``draw_from``, shown to ``shown_to``."""
         draws = task.draw(draw_from)
         reference = learned.rollout(t_ctrl)
-        note("final", len(done), cfg.rounds)
         final = _final(task, t_log, execute_task(task, reference, learned.stiffness(t_ctrl), draws, None, cfg,
-                                                 label="final evaluation", viewer=shown_in,
+                                                 hooks=shown_to, stage=Stage("final", len(done), cfg.rounds),
                                                  command_seed=(seed, len(done), 2)), draws,
                        reference[:: cfg.log_every], k_max)
         evaluations = {}
         for j, k in enumerate(cfg.constant_stiffness_evaluations_n_per_m):
-            note(f"constant {k:g} N/m", len(done), cfg.rounds)
             constant = np.full((n_ctrl, 3), float(k))
-            ex = execute_task(task, reference, constant, draws, None, cfg, label=f"constant {k:g} N/m evaluation",
-                              viewer=shown_in, command_seed=(seed, len(done), 3 + j))
+            ex = execute_task(task, reference, constant, draws, None, cfg, hooks=shown_to,
+                              stage=Stage(f"constant {k:g} N/m", len(done), cfg.rounds),
+                              command_seed=(seed, len(done), 3 + j))
             evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every], k_max)
         return RunRecord(
             task=task_name, learner=learner_name, variant=variant, seed=int(seed),
@@ -155,18 +293,15 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     for i in range(cfg.rounds):
         draws = task.draw(rng)
         reference, stiffness = policy.rollout(t_ctrl), policy.stiffness(t_ctrl)
-        note("nc", i, cfg.rounds)
-        nc = execute_task(task, reference, stiffness, draws, None, cfg, label=f"round {i}, xi_nc", viewer=viewer,
-                          command_seed=(seed, i, 0))
+        nc = execute_task(task, reference, stiffness, draws, None, cfg, hooks=hooks,
+                          stage=Stage("nc", i, cfg.rounds), command_seed=(seed, i, 0))
         xi_ref = reference[:: cfg.log_every]
         view = RoundView(i, t_log, xi_ref, nc.pose, nc.stiffness)
-        while True:  # a person may execute the correction again before the update
-            if session is not None:
-                session.before_correction(i)
-            note("corr", i, cfg.rounds)
-            corr = execute_task(task, reference, stiffness, draws, teacher.correction(task, view), cfg,
-                                label=f"round {i}, xi_corr", viewer=viewer, command_seed=(seed, i, 1))
-            if session is None or session.accept(i):
+        while True:  # the hooks may have the correction executed again before the update
+            hooks.before_correction(i)
+            corr = execute_task(task, reference, stiffness, draws, teacher.correction(task, view), cfg, hooks=hooks,
+                                stage=Stage("corr", i, cfg.rounds), command_seed=(seed, i, 1))
+            if hooks.accept_correction(i):
                 break
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)
         policy = policy.updated(update)
@@ -179,9 +314,10 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
             oracle_force_n=corr.force_n, extras=_body_extras(task, nc, "_nc") | _body_extras(task, corr, "_corr"),
             q_nc=nc.q, q_corr=corr.q,
         ))
-        if session is not None:  # a copy of the generator: the rounds to come draw what they would without it
-            session.checkpoint(functools.partial(finish, rounds, policy, copy.deepcopy(rng), None))
-    return finish(rounds, policy, rng, viewer)
+        # the record so far is evaluated headless, with a copy of the generator: the rounds to come draw what they
+        # would without it
+        hooks.after_round(rounds[-1], functools.partial(finish, list(rounds), policy, copy.deepcopy(rng), RunHooks()))
+    return finish(rounds, policy, rng, hooks)
 
 
 def run_file_name(task: str, learner: str, variant: str, seed: int) -> str:
@@ -199,24 +335,24 @@ def check_output(path: Path, *, force: bool) -> None:
 
 def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: str = "default",
                 profile: str = "default", rounds: int | None = None, toml_path=None, assignments=(),
-                force: bool = False, progress=None, gui: bool = False, speed: float = 1.0) -> tuple[Path, RunRecord]:
-    """Resolve the configuration, run Algorithm 1 and write the run file; return its path and the record.
+                force: bool = False, hooks: RunHooks | None = None) -> tuple[Path, RunRecord]:
+    """Resolve the configuration, run Algorithm 1 under ``hooks`` (:func:`run_experiment`) and write the run file;
+    return its path and the record.
 
-    With ``gui``, the run is watched in one window (:class:`pastil.gui.viewer.Viewer`) at ``speed`` simulated seconds
-    per wall-clock second (0 or ``inf``: as fast as it goes), opened once everything else has been checked.
+    With a window in ``hooks`` (:class:`pastil.gui.viewer.Viewer` opens its own at the first execution, so once
+    everything else has been checked), a window that a person closes ends the run in one line, nothing written.
     """
     check_seed(seed)  # before anything is simulated
-    check_speed(speed)
     cfg = resolve_config(task, learner, variant, profile=profile, toml_path=toml_path, assignments=assignments,
                          rounds=rounds)
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)
-    with Viewer(speed) if gui else contextlib.nullcontext() as viewer:
-        try:
-            record = run_experiment(task, learner, cfg, seed, variant=variant, progress=progress, viewer=viewer)
-        except SimulatorError:  # PyBullet's at every call once a person closed the window; else a bug to see
-            if viewer is None or not viewer.window.was_closed():
-                raise
-            raise PastilError(f"the window was closed before the run's end; nothing written to {path}") from None
+    try:
+        record = run_experiment(task, learner, cfg, seed, variant=variant, hooks=hooks)
+    except SimulatorError:  # PyBullet's at every call once a person closed the window; else a bug to see
+        window = None if hooks is None else hooks.window
+        if window is None or not window.was_closed():
+            raise
+        raise PastilError(f"the window was closed before the run's end; nothing written to {path}") from None
     # a file that cannot be written is kept in a rescue folder, which the error names (pastil._util.writing)
     return write_run(path, record, force=force), record

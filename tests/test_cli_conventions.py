@@ -10,6 +10,7 @@ import os
 import sys
 import types
 
+import numpy as np
 import pytest
 
 import analysis.attribution_table
@@ -21,6 +22,7 @@ from pastil.cli import main
 from pastil.dataset import write_run
 from pastil.experiments.sweep.grid import parse_seeds
 from pastil.io import manifest
+from pastil.run import Execution, Stage
 from test_dataset import synthetic_run
 
 
@@ -166,9 +168,10 @@ def test_a_runs_progress_bar_is_drawn_on_a_terminal_or_in_a_notebook_not_in_a_pi
                                                                                     capsys):
     import pastil.run as run_module
 
-    def fake_run_to_file(*args, progress=None, **kwargs):  # three executions announced, no simulation
+    def fake_run_to_file(*args, hooks=None, **kwargs):  # three executions announced, no simulation
         for stage, i in (("nc", 0), ("corr", 0), ("final", 1)):
-            progress(stage, i, 1)
+            hooks.on_execution(Execution(Stage(stage, i, 1), "push", None, np.zeros((1, 6)), np.zeros((1, 3)),
+                                         (10.0, 1000.0)))
         raise ValueError("stopped after the progress")
 
     monkeypatch.setattr(run_module, "run_to_file", fake_run_to_file)

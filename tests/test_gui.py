@@ -16,7 +16,7 @@ from pastil.cli import main
 from pastil.errors import NoDisplayError, PastilError
 from pastil.gui.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
 from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, TASK_VIEWS, stiffness_axes
-from pastil.run import resolve_config, run_experiment, run_to_file
+from pastil.run import RunHooks, combine, resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
 
 
@@ -101,7 +101,7 @@ def test_a_bad_speed_is_refused_before_anything_runs(speed, tmp_path):
     with pytest.raises(ValueError, match="speed must be a number >= 0"):
         check_speed(speed)
     with pytest.raises(ValueError, match="speed must be a number >= 0"):
-        run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, gui=True, speed=speed)
+        Viewer(speed)
     assert not any(tmp_path.iterdir())
 
 
@@ -199,7 +199,7 @@ def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the
     # command; what is checked here (the physics, the calls made) does not depend on the pixels.
     monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
     with Viewer(speed=0) as viewer:
-        watched = run_experiment("lift", "pastil", cfg, seed=0, viewer=viewer)
+        watched = run_experiment("lift", "pastil", cfg, seed=0, hooks=viewer)
         with World() as headless:  # the camera the window's is: the task's view
             expected = headless.camera(*TASK_VIEWS["lift"]).view
         np.testing.assert_allclose(viewer.window.view(), expected, atol=1e-5)
@@ -217,13 +217,15 @@ def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(disp
     monkeypatch.setattr(world_module.GuiWindow, "__init__", lambda self, init=world_module.GuiWindow.__init__: (
         init(self), windows.append(self))[0])
 
-    def close_at_the_correction(stage, round_index, rounds):
-        if stage == "corr":  # what a person closing the window leaves: a client PyBullet no longer serves
-            world_module.p.disconnect(physicsClientId=windows[0].client)
+    class CloseAtTheCorrection(RunHooks):
+        def on_execution(self, execution):
+            if execution.stage.name == "corr":  # what a person closing the window leaves: a client no longer served
+                world_module.p.disconnect(physicsClientId=windows[0].client)
 
-    with pytest.raises(PastilError, match="the window was closed before the run's end; nothing written to"):
+    with pytest.raises(PastilError, match="the window was closed before the run's end; nothing written to"), \
+            Viewer(speed=0) as viewer:
         run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, rounds=1, assignments=["task.duration_s=0.5"],
-                    gui=True, speed=0, progress=close_at_the_correction)
+                    hooks=combine(viewer, CloseAtTheCorrection()))
     assert windows[0].client is None and not list(tmp_path.glob("*.h5"))
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from pastil.cli._common import (
@@ -33,44 +34,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     run.set_defaults(func=main)
 
 
-
-class _Progress:
-    """A run's progress over its executions (ξ_nc and ξ_corr of each round, then the final one); each call
-    announces the next execution, so the one before it is done."""
-
-    def __init__(self, label: str):
-        self.label, self.bar = label, None
-
-    def __call__(self, stage: str, round_index: int, rounds: int) -> None:
-        from pastil._util.progress import bar
-
-        if self.bar is None:
-            self.bar = bar(2 * rounds + 1, self.label, "execution")
-        else:
-            self.bar.update(1)
-        self.bar.set_postfix_str(f"round {min(round_index + 1, rounds)}/{rounds} {stage}")
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.close()
-
-
 def main(args: argparse.Namespace) -> int:
-    from pastil.run import run_to_file
+    from pastil.cli._progress import RunProgress
+    from pastil.gui.viewer import Viewer
+    from pastil.run import combine, run_to_file
 
     seed = one_seed(args.seed)
     check_gui(args)
-    progress = _Progress(f"{args.task} {args.learner} seed {seed}")
-    try:
-        path, record = run_to_file(
-            args.task, args.learner, seed=seed, out_dir=args.out, variant=args.variant, profile=args.profile,
-            rounds=args.rounds,
-            toml_path=args.config, assignments=args.set, force=args.force, progress=progress, gui=args.gui,
-            speed=1.0 if args.speed is None else args.speed,
-        )
-    finally:
-        progress.close()
+    progress = RunProgress(f"{args.task} {args.learner} seed {seed}")
+    speed = 1.0 if args.speed is None else args.speed
+    # the viewer's window opens at the run's first execution, once the settings and the output are checked
+    with Viewer(speed) if args.gui else contextlib.nullcontext() as viewer:
+        try:
+            path, record = run_to_file(
+                args.task, args.learner, seed=seed, out_dir=args.out, variant=args.variant, profile=args.profile,
+                rounds=args.rounds,
+                toml_path=args.config, assignments=args.set, force=args.force, hooks=combine(progress, viewer),
+            )
+        finally:
+            progress.close()
     for rnd in record.rounds:
         print(f"round {rnd.index:3d}  cost {rnd.cost['total']:.4f}")
     print(f"final      cost {record.final.cost['total']:.4f}")

@@ -1,6 +1,8 @@
 """Watching a run in PyBullet's GUI: one window for all of its executions, paced to the wall clock, aimed at the task,
 with the reference, the stiffness and the teacher's force drawn.
 
+The viewer is one of the run's hooks (:class:`pastil.run.RunHooks`): it gives the run its window, and each execution,
+as it starts (:meth:`Viewer.on_execution`), the watcher that draws it.
 Every execution is built afresh in the same window (``World(window=...)``), exactly as a headless one would be, so
 a watched run gives bit for bit the data of an unwatched one. What is shown is drawn by a watcher that the execution's
 scene calls after each control step (:attr:`pastil.tasks.base.Scene.watchers`): the episode loop is the same loop
@@ -25,6 +27,7 @@ from typing import Callable
 import numpy as np
 
 from pastil.gui.views import FORCE_RGB, REFERENCE_RGB, force_tips, stiffness_axes, task_view
+from pastil.run import Execution, RunHooks
 from pastil.sim.world import GuiWindow, World
 
 __all__ = ["DRAW_PERIOD_S", "PACE_PERIOD_S", "Pacer", "Viewer", "check_speed"]
@@ -80,24 +83,35 @@ class Pacer:
             self._sleep(ahead)
 
 
-class Viewer:
-    """One PyBullet GUI window that shows every execution of a run (:func:`pastil.run.run_experiment`).
+class Viewer(RunHooks):
+    """One PyBullet GUI window that shows every execution of a run: the hooks (:class:`pastil.run.RunHooks`) of
+    :func:`pastil.run.run_experiment` that watch it.
 
     Parameters
     ----------
     speed : float
         Simulated seconds per wall-clock second, 1 (real time) by default; 0 or ``inf``: as fast as it goes.
     window : GuiWindow, optional
-        The window to show it in; a new one by default (:class:`pastil.errors.NoDisplayError` without a display).
+        The window to show it in; by default a new one, opened when the run first asks for it (its first
+        execution, once everything before it has been checked; :class:`pastil.errors.NoDisplayError` without a
+        display).
     """
 
     def __init__(self, speed: float = 1.0, *, window: GuiWindow | None = None):
         self.pacer = Pacer(speed)
-        self.window = window or GuiWindow()
+        self._window = window
+
+    @property
+    def window(self) -> GuiWindow:
+        """The window, opened when first asked for."""
+        if self._window is None:
+            self._window = GuiWindow()
+        return self._window
 
     def close(self) -> None:
-        """Close the window."""
-        self.window.close()
+        """Close the window, if it was opened."""
+        if self._window is not None:
+            self._window.close()
 
     def __enter__(self) -> "Viewer":
         return self
@@ -105,37 +119,27 @@ class Viewer:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def watch(self, world: World, task_name: str, label: str, reference: np.ndarray, stiffness: np.ndarray,
-              stiffness_bounds_n_per_m: tuple[float, float]) -> "Watcher":
-        """Aim the camera at the task, draw the reference and the label in ``world`` (built in the window) in place
-        of what the last execution drew, start the pace; return the watcher to call after each control step.
-
-        Parameters
-        ----------
-        reference : array, shape (T, 6)
-            The reference pose at the control rate (position m first).
-        stiffness : array, shape (T, 3)
-            The translational stiffness at the control rate, N/m.
-        stiffness_bounds_n_per_m : (float, float)
-            The run's stiffness bounds, which the axes' lengths and colours span.
-        """
-        window = self.window
+    def on_execution(self, execution: Execution) -> "Watcher":
+        """Aim the camera at the task, draw the reference and the label in the execution's world (built in the
+        window) in place of what the last execution drew, start the pace; return the watcher to call after each
+        control step."""
+        window, world, reference = self.window, execution.world, np.asarray(execution.reference)
         window.clear()
-        target, distance, yaw, pitch = task_view(task_name)
+        target, distance, yaw, pitch = task_view(execution.task_name)
         window.aim(target, distance, yaw, pitch)
         every = max(1, int(round(DRAW_PERIOD_S / world.dt_s)))
-        corners = np.asarray(reference)[np.unique(np.r_[0:len(reference):every, len(reference) - 1]), :3]
+        corners = reference[np.unique(np.r_[0:len(reference):every, len(reference) - 1]), :3]
         for start, end in zip(corners[:-1], corners[1:]):
             window.line(start, end, REFERENCE_RGB)
-        window.text(f"{task_name}: {label}", np.add(target, [0.0, 0.0, LABEL_ABOVE_TARGET_M]))
+        window.text(f"{execution.task_name}: {execution.stage.label}", np.add(target, [0.0, 0.0, LABEL_ABOVE_TARGET_M]))
         self.pacer.start()
-        return Watcher(self, world, np.asarray(stiffness), stiffness_bounds_n_per_m, every,
+        return Watcher(self, world, np.asarray(execution.stiffness), execution.stiffness_bounds_n_per_m, every,
                        max(1, int(round(PACE_PERIOD_S / world.dt_s))))
 
 
 class Watcher:
-    """What :meth:`Viewer.watch` returns: a scene watcher (:attr:`pastil.tasks.base.Scene.watchers`) that redraws the
-    stiffness and the force every ``draw_every`` control steps and paces every ``pace_every``."""
+    """What :meth:`Viewer.on_execution` returns: a scene watcher (:attr:`pastil.tasks.base.Scene.watchers`) that
+    redraws the stiffness and the force every ``draw_every`` control steps and paces every ``pace_every``."""
 
     def __init__(self, viewer: Viewer, world: World, stiffness: np.ndarray, bounds: tuple[float, float],
                  draw_every: int, pace_every: int):

@@ -41,8 +41,8 @@ from pastil.gui.teach.teacher import HumanTeacher, HumanTeacherConfig
 from pastil.gui.viewer import DRAW_PERIOD_S, Pacer, Viewer, check_speed
 from pastil.gui.views import task_view
 from pastil.learning import make_learner
-from pastil.records import RunRecord
-from pastil.run import check_output, check_seed, run_experiment, run_file_name
+from pastil.records import RoundRecord, RunRecord
+from pastil.run import Execution, RunHooks, check_output, check_seed, run_experiment, run_file_name
 from pastil.sim.world import GuiWindow, SimulatorError, require_display
 from pastil.teachers import HUMAN
 
@@ -76,10 +76,11 @@ def _say(text: str) -> None:
     print(f"pastil: {text}", file=sys.stderr, flush=True)
 
 
-class TeachingSession:
-    """One person's session of :func:`pastil.run.run_experiment`, given to it as both its ``session`` (what it
-    asks between executions, and the run file rewritten after every accepted round) and its ``viewer`` (each
-    execution shown in the window, paced, and the person looked at every :data:`POLL_PERIOD_S`: keys, pause, stop).
+class TeachingSession(RunHooks):
+    """One person's session of :func:`pastil.run.run_experiment`, given to it as its hooks: the person corrects
+    (:attr:`teacher`), says when to correct and whether to learn from a correction or redo it, the run file is
+    rewritten after every accepted round, and each execution is shown in the window, paced, and the person looked
+    at every :data:`POLL_PERIOD_S` (keys, pause, stop).
 
     Parameters
     ----------
@@ -126,18 +127,18 @@ class TeachingSession:
         """The wall clock without the time paused: a resumed execution keeps its pace instead of racing."""
         return time.monotonic() - self._paused_s
 
-    # what run_experiment asks between executions ---------------------------------------------------------------
+    # the run's hooks ------------------------------------------------------------------------------------------
     def before_correction(self, round_index: int) -> None:
         """Wait for the person's "go" (SPACE) before the round's ξ_corr."""
         self._wait(f"round {round_index} of {self.rounds}: SPACE to correct it", {GO_KEY: True})
         self._correcting = True
 
-    def accept(self, round_index: int) -> bool:
+    def accept_correction(self, round_index: int) -> bool:
         """Whether the person accepts the correction just made (SPACE) or wants to redo it (R)."""
         return self._wait(f"round {round_index} of {self.rounds}: SPACE to learn from it, R to redo it",
                           {GO_KEY: True, REDO_KEY: False})
 
-    def checkpoint(self, make_record: Callable[[], RunRecord]) -> None:
+    def after_round(self, done: RoundRecord, make_record: Callable[[], RunRecord]) -> None:
         """Rewrite the run file as the record of the rounds accepted so far, which ``make_record`` makes."""
         self._show("saving the rounds so far ...")
         self.save(make_record)
@@ -155,15 +156,15 @@ class TeachingSession:
             write_run(self.path, record, force=True)
         self.saved = record
 
-    # the viewer of every execution ---------------------------------------------------------------------------
-    def watch(self, world, task_name: str, label: str, reference, stiffness, stiffness_bounds_n_per_m):
-        """As :meth:`pastil.gui.viewer.Viewer.watch`: show the execution about to run in the window, if any, and return
-        the watcher that paces it, looks at the person every :data:`POLL_PERIOD_S` and draws the handle."""
-        shown = None
+    def on_execution(self, execution: Execution):
+        """As :meth:`pastil.gui.viewer.Viewer.on_execution`: show the execution about to run in the window, if any,
+        and return the watcher that paces it, looks at the person every :data:`POLL_PERIOD_S` and draws the handle."""
+        shown, world = None, execution.world
         if self._shows is not None:
-            shown = self._shows.watch(world, task_name, label, reference, stiffness, stiffness_bounds_n_per_m)
+            shown = self._shows.on_execution(execution)
             # the viewer cleared the window
-            self._texts, self._handle_lines, self._anchor = {}, [], np.asarray(task_view(task_name)[0])
+            self._texts, self._handle_lines = {}, []
+            self._anchor = np.asarray(task_view(execution.task_name)[0])
         correcting, self._correcting = self._correcting, False
         self._show("correct it: drag the gripper, or the arrows, Page Up/Down" if correcting else "watch")
         self.person.forget()
@@ -347,8 +348,7 @@ def teach(task: str, learner: str, *, seed: int = 0, out_dir: Path = Path("data/
         session = TeachingSession(person, HumanTeacher(person, config), path, rounds=cfg.rounds, window=window,
                                   speed=speed, sleep=sleep, say=say)
         try:
-            record = run_experiment(task, learner, cfg, seed, variant=variant, viewer=session, start=start,
-                                    session=session)
+            record = run_experiment(task, learner, cfg, seed, variant=variant, start=start, hooks=session)
         except _Stopped:
             ended = "stopped"
         except KeyboardInterrupt:
