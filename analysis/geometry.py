@@ -98,7 +98,7 @@ def initial_trajectories(paths, out_dir: Path) -> list[Path]:
         if path is None:
             print(f"skip {name}: needs a {task} run")
             continue
-        t, ref = read_time(path), read_round(path, 0).xi_ref[:, dof]
+        t, ref = read_time(path), read_round(path, 0).nc.reference[:, dof]
         fig, ax = plt.subplots(figsize=(6, 3.5))
         ax.plot(t, ref)
         ax.set_title(f"initial {style.DOF_NAMES[dof]} trajectory, {task}")
@@ -120,8 +120,8 @@ def correction_triple(paths, out_dir: Path) -> list[Path]:
     dof = 2 if task == "lift" else 1
     t, first = read_time(path), read_round(path, 0)
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    for xi, label in ((first.xi_ref, "ξ_ref (rollout)"), (first.xi_nc, "ξ_nc (no correction)"),
-                      (first.xi_corr, "ξ_corr (corrected)")):
+    for xi, label in ((first.nc.reference, "ξ_ref (rollout)"), (first.nc.pose, "ξ_nc (no correction)"),
+                      (first.corr.pose, "ξ_corr (corrected)")):
         ax.plot(t, xi[:, dof], label=label)
     ax.set_title(f"{task}, round 0, {style.DOF_NAMES[dof]}")
     ax.set_xlabel("t [s]")

@@ -107,8 +107,8 @@ def _corrected_costs(paths: list[Path]) -> pd.DataFrame:
         run, task = read_run(path), read_task(path)
         k_max = run.config.get("policy", {}).get("stiffness_max_n_per_m", PolicyConfig.stiffness_max_n_per_m)
         for rnd in run.rounds:
-            bodies = {k[: -len("_xyz_corr")]: v for k, v in rnd.extras.items() if k.endswith("_xyz_corr")}
-            cost = task.cost(run.t_s, rnd.xi_corr, rnd.stiffness, bodies, stiffness_max_n_per_m=k_max)
+            corr = rnd.corr
+            cost = task.cost(run.t_s, corr.pose, corr.stiffness, corr.bodies, stiffness_max_n_per_m=k_max)
             rows += [dict(file=str(path), task=run.task, learner=run.learner, variant=run.variant, seed=run.seed,
                           round=rnd.index, component=k, value=v) for k, v in cost.items()]
     return pd.DataFrame(rows)
@@ -228,8 +228,8 @@ def learned_policies(paths: list[Path], out_dir: Path) -> list[Path]:
         refs, execs, stiff, events = [], [], [], []
         for path in files:
             t, final = read_time(path), read_final(path)
-            refs.append(final.extras["xi_ref"][:, spec.dof])  # the learned reference, as executed
-            execs.append(final.xi[:, spec.dof])
+            refs.append(final.reference[:, spec.dof])  # the learned reference, as executed
+            execs.append(final.pose[:, spec.dof])
             stiff.append(final.stiffness[:, spec.dof])
             events.append(list(final.events))
         axis = style.DOF_NAMES[spec.dof]
@@ -260,7 +260,7 @@ def constant_stiffness_executions(paths: list[Path], out_dir: Path) -> list[Path
         for label, execution in (("constant 50 N/m", evaluations.get("constant_50")), ("learned", read_final(path)),
                                  ("constant 1500 N/m", evaluations.get("constant_1500"))):
             if execution is not None:
-                series.setdefault(label, []).append(execution.xi[:, 1])
+                series.setdefault(label, []).append(execution.pose[:, 1])
     fig, ax = _axes(f"reuse: learned trajectory at three stiffnesses, mean ± sd over {_seeds(len(files))}")
     for label, arrays in series.items():
         _band(ax, t, arrays, label)

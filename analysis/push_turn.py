@@ -46,13 +46,14 @@ def turn_table(paths) -> pd.DataFrame:
         mid = (t >= MID_PUSH_S[0]) & (t <= MID_PUSH_S[1])
         names = run.segment_names
         for rnd in run.rounds:
-            seg, dp, fy = rnd.segment[:, _Y], rnd.dP[:, _Y], rnd.oracle_force_n[:, _Y]
-            cube = rnd.extras.get("cube_xyz_nc")
+            seg, dp, fy = rnd.update.segment[:, _Y], rnd.update.dP[:, _Y], rnd.corr.teacher_force_n[:, _Y]
+            cube = rnd.nc.bodies.get("cube")
             fell = np.flatnonzero(cube[:, 2] < 0.15) if cube is not None else np.array([])
             row = {"file": str(path), "learner": run.learner, "seed": run.seed, "round": rnd.index,
                    "profile": run.config.get("profile", "default"),
-                   **{f"cost_{k}": v for k, v in rnd.cost.items()},
-                   "ref_y_mid_m": float(rnd.xi_ref[mid, _Y].mean()), "ref_y_end_m": float(rnd.xi_ref[-1, _Y]),
+                   **{f"cost_{k}": v for k, v in rnd.nc.cost.items()},
+                   "ref_y_mid_m": float(rnd.nc.reference[mid, _Y].mean()),
+                   "ref_y_end_m": float(rnd.nc.reference[-1, _Y]),
                    "cube_fall_s": float(t[fell[0]]) if fell.size else np.nan}
             for code, name in enumerate(names):
                 where = seg == code

@@ -216,7 +216,7 @@ class TaskEpisodes:
         The task, configured as checked (shortened).
     draws : dict of str to float
         The round's random draws.
-    nc, corr : pastil.episode.EpisodeRecord
+    nc, corr : pastil.records.ExecutionRecord
         The executions without and with the oracle's correction of round 0.
     """
 
@@ -266,7 +266,7 @@ def _check_static(task, report: _Report, seed: int) -> None:
 
 def _check_rerun(first, second, report: _Report) -> None:
     for label, a, b in (("xi_nc", first[0], second[0]), ("xi_corr", first[1], second[1])):
-        differ = [f for f in ("pose", "stiffness", "force_n", "torque_nm") if not _same_bits(getattr(a, f),
+        differ = [f for f in ("pose", "stiffness", "teacher_force_n", "torque_nm") if not _same_bits(getattr(a, f),
                                                                                             getattr(b, f))]
         if set(a.bodies) != set(b.bodies):
             differ.append("bodies")
@@ -377,15 +377,14 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
         report.expect(times == sorted(times) and all(0.0 <= time <= config.duration_s for time in times),
                       f"{label}: events are not time-ordered within [0, {config.duration_s}] s: {list(ex.events)}")
 
-    report.expect(np.all(nc.force_n == 0.0), "xi_nc: a force acts without the oracle")
     max_force = getattr(getattr(config, "oracle", None), "max_force_n", None)
     if report.expect(max_force is not None, "config.oracle.max_force_n, the oracle's saturation, is missing"):
-        largest = float(np.max(np.linalg.norm(corr.force_n, axis=1)))
+        largest = float(np.max(np.linalg.norm(corr.teacher_force_n, axis=1)))
         report.expect(largest <= max_force + LIMIT_SLACK,
                       f"xi_corr: the oracle's force reaches {largest:.6g} N, beyond its saturation {max_force} N")
     moved = float(np.max(np.abs(np.asarray(corr.pose) - np.asarray(nc.pose))[:, :3]))
-    report.expect(np.abs(corr.force_n).max() > MIN_CORRECTION_FORCE_N and moved > MIN_CORRECTION_M,
-                  f"xi_corr: the oracle does not correct (largest force {np.abs(corr.force_n).max():.3g} N, "
+    report.expect(np.abs(corr.teacher_force_n).max() > MIN_CORRECTION_FORCE_N and moved > MIN_CORRECTION_M,
+                  f"xi_corr: the oracle does not correct (largest force {np.abs(corr.teacher_force_n).max():.3g} N, "
                   f"largest change of position {moved * 1e3:.3g} mm)")
     report.done()
     return TaskEpisodes(task0, draws, nc, corr)

@@ -13,58 +13,18 @@ arithmetic on these 6- and 7-vectors.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 import numpy as np
 
 from pastil.errors import UnstableSimulationError
 from pastil.policy import PolicyConfig
+from pastil.records import ExecutionRecord
 from pastil.sim import panda
 from pastil.sim.command_link import CommandLink
 from pastil.sim.impedance import ControllerConfig, clamp_torque, impedance_torque, task_model
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
 from pastil.sim.world import RobotState, World
-
-
-@dataclass(frozen=True)
-class EpisodeRecord:
-    """One executed episode at the log rate (N samples; every ``log_every``-th control step).
-
-    Attributes
-    ----------
-    t_s : (N,) time of each sample, s.
-    pose : (N, 6) executed end-effector pose (position m, rotation vector rad relative to ``q_nominal``).
-    reference : (N, 6) reference pose at the same steps.
-    stiffness : (N, 3) translational stiffness used, N/m.
-    force_n : (N, 3) external force applied to the end effector, N (world frame).
-    torque_nm : (N, 7) commanded (clamped) joint torques, N·m.
-    q : (N, 9) joint positions: the seven arm joints (rad), then the two fingers (m); with the scene's bodies they
-        replay the execution (:mod:`pastil.gui.replay`).
-    bodies : name -> (N, 3) positions of the tracked bodies, m.
-    max_torque_ratio : largest absolute torque / limit over all control steps (1 means saturated).
-    max_joint_speed_ratio : largest absolute joint speed / velocity limit over all control steps.
-    events : (name, t_s) pairs the task's scene emitted (contacts, mass changes); filled in by
-        :func:`pastil.run.execute_task`, empty from :func:`execute` alone.
-    """
-
-    t_s: np.ndarray
-    pose: np.ndarray
-    reference: np.ndarray
-    stiffness: np.ndarray
-    force_n: np.ndarray
-    torque_nm: np.ndarray
-    q: np.ndarray
-    bodies: dict = field(default_factory=dict)
-    max_torque_ratio: float = 0.0
-    max_joint_speed_ratio: float = 0.0
-    events: tuple[tuple[str, float], ...] = ()
-
-    @property
-    def limits(self) -> np.ndarray:
-        """``[max_joint_speed_ratio, max_torque_ratio]``, (2,): the array a run file stores as ``limits``."""
-        return np.array([self.max_joint_speed_ratio, self.max_torque_ratio])
-
 
 #: The stiffness bounds of a run, defined once, in :class:`pastil.policy.PolicyConfig` (thesis 4.1).
 STIFFNESS_BOUNDS_N_PER_M = (PolicyConfig.stiffness_min_n_per_m, PolicyConfig.stiffness_max_n_per_m)
@@ -176,15 +136,16 @@ class EpisodeLog:
             self.bodies[name][i] = world.body_position(body)
 
     def episode(self, ref: np.ndarray, k_trans: np.ndarray, q_nominal: np.ndarray, dt_s: float,
-                monitor: SafetyMonitor) -> EpisodeRecord:
-        """The record of the logged episode of reference ``ref`` and stiffness ``k_trans`` (control rate)."""
+                monitor: SafetyMonitor, *, taught: bool) -> ExecutionRecord:
+        """The record of the logged episode of reference ``ref`` and stiffness ``k_trans`` (control rate), with the
+        teacher's force if ``taught``."""
         logged = slice(0, ref.shape[0], self.log_every)
-        return EpisodeRecord(
-            t_s=np.arange(ref.shape[0])[logged] * dt_s,
+        return ExecutionRecord(
             pose=pose_from_position_quat(self.position, self.quat, q_nominal),
-            reference=ref[logged].copy(), stiffness=k_trans[logged].copy(), force_n=self.force,
-            torque_nm=self.torque, q=self.q, bodies=self.bodies, max_torque_ratio=float(monitor.max_torque_ratio),
-            max_joint_speed_ratio=float(monitor.max_joint_speed_ratio),
+            stiffness=k_trans[logged].copy(), reference=ref[logged].copy(),
+            teacher_force_n=self.force if taught else None, q=self.q, bodies=self.bodies,
+            limits=np.array([float(monitor.max_joint_speed_ratio), float(monitor.max_torque_ratio)]),
+            t_s=np.arange(ref.shape[0])[logged] * dt_s, torque_nm=self.torque,
         )
 
 
@@ -209,7 +170,7 @@ def execute(
     posture_q7=None,
     stiffness_range_n_per_m: tuple[float, float] = STIFFNESS_BOUNDS_N_PER_M,
     command_rng: np.random.Generator | None = None,
-) -> EpisodeRecord:
+) -> ExecutionRecord:
     """Run ``reference_pose`` with ``stiffness_n_per_m`` from the world's current state; return the record.
 
     Parameters
@@ -293,4 +254,4 @@ def execute(
         if on_step is not None:
             on_step(k, t_s + dt, world)
     world.apply_end_effector_force(None)
-    return log.episode(ref, k_trans, q_nominal, dt, monitor)
+    return log.episode(ref, k_trans, q_nominal, dt, monitor, taught=force_fn is not None)

@@ -16,7 +16,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["RoundRecord", "FinalRecord", "RunRecord"]
+from pastil.learning import Update
+
+__all__ = ["ExecutionRecord", "RoundRecord", "RunRecord"]
 
 Events = tuple[tuple[str, float], ...]
 
@@ -36,11 +38,6 @@ def _check_shape(name: str, arr: np.ndarray, shape: tuple[int | None, ...]) -> N
     if not ok:
         want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
-
-
-def _joints(name: str, value: Any, n: int | None) -> np.ndarray | None:
-    """Joint positions of an execution, (T, 9) float64, or None where they were not logged."""
-    return None if value is None else _float_array(name, value, (n, 9))
 
 
 def _cost(value: Mapping[str, float]) -> dict[str, float]:
@@ -84,134 +81,140 @@ def _set(obj: Any, name: str, value: Any) -> None:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
+class ExecutionRecord:
+    """One execution of a reference under impedance control, at the log rate: what the episode loop logs
+    (:func:`pastil.episode.execute`) and what a run keeps of each of its executions (ξ_nc and ξ_corr of a round,
+    the final evaluation and the others).
+
+    What a run file does not store of an execution is None (or empty) in a run's record, so that a record reads back
+    as it was made: the loop's times and torques, the cost and events of a ξ_corr (a round's are its ξ_nc's), the
+    teacher's force where no teacher acts, and the static bodies.
+
+    Parameters
+    ----------
+    pose : array, shape (T, 6)
+        The executed end-effector pose (m, m, m, rad, rad, rad relative to the nominal orientation).
+    stiffness : array, shape (T, 3)
+        The translational stiffness used (N/m): the policy's, or a constant for the Table 5.4 evaluations.
+    reference : array, shape (T, 6), or None
+        The reference pose at the same samples (ξ_ref); None in an evaluation read from a file that kept none.
+    teacher_force_n : array, shape (T, 3), or None
+        The force the teacher (an oracle, a user's teacher, a person) applied to the end effector (N, world frame);
+        None where no teacher acted (ξ_nc, the evaluations), whose force is zero.
+    q : array, shape (T, 9), or None
+        Joint positions, the seven arm joints (rad) then the two fingers (m), which replay the execution with the
+        bodies (:mod:`pastil.gui.replay`); None in a record read from a file older than schema 3.
+    bodies : dict of str to array, shape (T, 3)
+        Positions of the tracked bodies (m); a run keeps the moving ones.
+    limits : array, shape (2,), or None
+        ``[max joint speed ratio, max torque ratio]``: the largest absolute joint speed / velocity limit and torque /
+        limit over all control steps (1 means saturated).
+    cost : dict of str to float, or None
+        The task's cost: ``'total'`` and its named components (e.g. ``'c_y'``, ``'c_t'``); None where not costed.
+    events : tuple of (str, float)
+        Named events and their times (s), e.g. ``('contact_start', 1.23)``; the tasks emit ``contact_start``,
+        ``contact_end`` and ``mass_change`` (:mod:`pastil.tasks.base`).
+    draws : dict of str to float
+        The random draws of the execution (e.g. ``{'mass_kg': 2.4}``), the same for a round's two.
+    t_s : array, shape (T,), or None
+        Time of each sample (s), from the loop; a run's are its ``t_s``.
+    torque_nm : array, shape (T, 7), or None
+        Commanded (clamped) joint torques (N·m), from the loop; not stored in a run file.
+    """
+
+    pose: np.ndarray
+    stiffness: np.ndarray
+    reference: np.ndarray | None = None
+    teacher_force_n: np.ndarray | None = None
+    q: np.ndarray | None = None
+    bodies: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    limits: np.ndarray | None = None
+    cost: dict[str, float] | None = None
+    events: Events = ()
+    draws: dict[str, float] = dataclasses.field(default_factory=dict)
+    t_s: np.ndarray | None = None
+    torque_nm: np.ndarray | None = None
+
+    def __post_init__(self):
+        n = np.asarray(self.pose).shape[0] if np.ndim(self.pose) else None
+        _set(self, "pose", _float_array("pose", self.pose, (n, 6)))
+        _set(self, "stiffness", _float_array("stiffness", self.stiffness, (n, 3)))
+        for name, shape in (("reference", (n, 6)), ("teacher_force_n", (n, 3)), ("q", (n, 9)), ("limits", (2,)),
+                            ("t_s", (n,)), ("torque_nm", (n, 7))):
+            if getattr(self, name) is not None:
+                _set(self, name, _float_array(name, getattr(self, name), shape))
+        _set(self, "bodies", {_name("body", k): _float_array(f"bodies[{k!r}]", v, (n, 3))
+                              for k, v in self.bodies.items()})
+        if self.cost is not None:
+            _set(self, "cost", _cost(self.cost))
+        _set(self, "events", _events(self.events))
+        _set(self, "draws", _numbers("draw", self.draws))
+
+    @property
+    def n_samples(self) -> int:
+        """T, the number of logged samples."""
+        return self.pose.shape[0]
+
+
+def _update(value: Update, n: int) -> Update:
+    """The learner's update with its shapes checked, as float64 and int8 segment codes (the dtypes it is stored in)."""
+    fields = {}
+    for name in ("dK", "dP"):
+        fields[name] = _float_array(name, getattr(value, name), (n, 6))
+    for name in ("segment", "prev_segment"):
+        codes = np.asarray(getattr(value, name))
+        if codes.dtype.kind not in "iu" or (codes.size and (codes.min() < 0 or codes.max() > 127)):
+            raise ValueError(f"{name} must hold integer codes 0..127, got dtype {codes.dtype}")
+        codes = codes.astype(np.int8, copy=False)
+        _check_shape(name, codes, (n, 6))
+        fields[name] = codes
+    for name in ("dw_k", "dw_p"):
+        fields[name] = _float_array(name, getattr(value, name), (None, None))
+    return dataclasses.replace(value, **fields)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
 class RoundRecord:
-    """One round of Algorithm 1: the three executions, the learner's update and the cost of ξ_nc.
+    """One round of Algorithm 1: its two executions, the learner's update and the weights after it.
 
     Parameters
     ----------
     index : int
         Round number, from 0.
-    xi_ref, xi_nc, xi_corr : array, shape (T, 6)
-        The DMP rollout, the execution without correction and the execution with the oracle's corrections
-        (m, m, m, rad, rad, rad).
-    stiffness : array, shape (T, 3)
-        Translational stiffness profile used in this round's executions (N/m).
-    dK, dP : array, shape (T, 6)
-        The intended stiffness and position updates per timestep and DOF (thesis Tables 3.1/3.2).
-    segment, prev_segment : array of int8, shape (T, 6)
-        Segment codes of this and of the previous correction; ``RunRecord.segment_names[code]`` names them.
-    dw_k, dw_p : array, shape (n_features, n_k), (n_features, n_p)
-        Weight increments of the stiffness and position policies (shapes set by the policy).
-    w_k, w_p : array, same shapes as dw_k, dw_p
+    nc, corr : ExecutionRecord
+        The execution without correction (its cost and events are the round's) and the execution with the
+        teacher's corrections (its ``teacher_force_n``), under the same reference, stiffness and draws.
+    update : pastil.learning.Update
+        The learner's update from them (dK, dP, segments, weight increments); ``RunRecord.segment_names[code]``
+        names its segment codes.
+    w_k, w_p : array, same shapes as ``update.dw_k``, ``update.dw_p``
         The weights after this round's update.
-    cost : dict of str to float
-        Task cost of the ξ_nc execution: ``'total'`` and its named components (e.g. ``'c_y'``, ``'c_t'``).
-    events : tuple of (str, float)
-        Named events of the ξ_nc execution and their times (s), e.g. ``('contact_start', 1.23)``; the tasks emit
-        ``contact_start``, ``contact_end`` and ``mass_change`` (:mod:`pastil.tasks.base`).
-    draws : dict of str to float
-        The round's random draws, used for both executions (e.g. ``{'mass_kg': 2.4}``).
-    oracle_force_n : array, shape (T, 3)
-        Force the oracle applied to the end effector during ξ_corr (N).
-    extras : dict of str to array
-        Task-specific per-round arrays the costs and figures need (e.g. ``box_xyz_nc``, shape (T, 3), m).
-    q_nc, q_corr : array, shape (T, 9), or None
-        Joint positions of the two executions (rad, then m for the fingers), which replay them; None in a record
-        read from a file older than schema 3.
     """
 
     index: int
-    xi_ref: np.ndarray
-    xi_nc: np.ndarray
-    xi_corr: np.ndarray
-    stiffness: np.ndarray
-    dK: np.ndarray
-    dP: np.ndarray
-    segment: np.ndarray
-    prev_segment: np.ndarray
-    dw_k: np.ndarray
-    dw_p: np.ndarray
+    nc: ExecutionRecord
+    corr: ExecutionRecord
+    update: Update
     w_k: np.ndarray
     w_p: np.ndarray
-    cost: dict[str, float]
-    events: Events
-    draws: dict[str, float]
-    oracle_force_n: np.ndarray
-    extras: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
-    q_nc: np.ndarray | None = None
-    q_corr: np.ndarray | None = None
 
     def __post_init__(self):
         if isinstance(self.index, bool) or int(self.index) != self.index or self.index < 0:
             raise ValueError(f"index must be a non-negative int, got {self.index!r}")
         _set(self, "index", int(self.index))
-        n = np.asarray(self.xi_ref).shape[0] if np.ndim(self.xi_ref) else None
-        for name in ("xi_ref", "xi_nc", "xi_corr", "dK", "dP"):
-            _set(self, name, _float_array(name, getattr(self, name), (n, 6)))
-        for name in ("stiffness", "oracle_force_n"):
-            _set(self, name, _float_array(name, getattr(self, name), (n, 3)))
-        for name in ("q_nc", "q_corr"):
-            _set(self, name, _joints(name, getattr(self, name), n))
-        for name in ("segment", "prev_segment"):
-            codes = np.asarray(getattr(self, name))
-            if codes.dtype.kind not in "iu" or (codes.size and (codes.min() < 0 or codes.max() > 127)):
-                raise ValueError(f"{name} must hold integer codes 0..127, got dtype {codes.dtype}")
-            codes = codes.astype(np.int8, copy=False)
-            _check_shape(name, codes, (n, 6))
-            _set(self, name, codes)
+        n = self.nc.n_samples
+        if self.corr.n_samples != n:
+            raise ValueError(f"corr has {self.corr.n_samples} samples, nc has {n}")
+        if self.nc.cost is None:
+            raise ValueError("nc must have its cost: the round's")
+        _set(self, "update", _update(self.update, n))
         for inc, w in (("dw_k", "w_k"), ("dw_p", "w_p")):
-            _set(self, inc, _float_array(inc, getattr(self, inc), (None, None)))
-            _set(self, w, _float_array(w, getattr(self, w), getattr(self, inc).shape))
-        _set(self, "cost", _cost(self.cost))
-        _set(self, "events", _events(self.events))
-        _set(self, "draws", _numbers("draw", self.draws))
-        _set(self, "extras", _arrays("extra", self.extras))
+            _set(self, w, _float_array(w, getattr(self, w), getattr(self.update, inc).shape))
 
     @property
     def n_samples(self) -> int:
         """T, the number of logged samples per execution."""
-        return self.xi_ref.shape[0]
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class FinalRecord:
-    """An evaluation of the policy after the last update: one execution without correction and its cost.
-
-    Parameters
-    ----------
-    xi : array, shape (T, 6)
-        The executed pose (m, m, m, rad, rad, rad).
-    stiffness : array, shape (T, 3)
-        The stiffness profile used (N/m): the learned one, or a constant for the Table 5.4 evaluations.
-    cost : dict of str to float
-        ``'total'`` and its named components.
-    events : tuple of (str, float)
-        Named events and their times (s).
-    draws : dict of str to float
-        Random draws of this execution (e.g. ``{'mass_kg': 2.7}``).
-    extras : dict of str to array
-        Task-specific arrays, as in :class:`RoundRecord`.
-    q : array, shape (T, 9), or None
-        Joint positions, as in :class:`RoundRecord`.
-    """
-
-    xi: np.ndarray
-    stiffness: np.ndarray
-    cost: dict[str, float]
-    events: Events = ()
-    draws: dict[str, float] = dataclasses.field(default_factory=dict)
-    extras: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
-    q: np.ndarray | None = None
-
-    def __post_init__(self):
-        n = np.asarray(self.xi).shape[0] if np.ndim(self.xi) else None
-        _set(self, "xi", _float_array("xi", self.xi, (n, 6)))
-        _set(self, "stiffness", _float_array("stiffness", self.stiffness, (n, 3)))
-        _set(self, "q", _joints("q", self.q, n))
-        _set(self, "cost", _cost(self.cost))
-        _set(self, "events", _events(self.events))
-        _set(self, "draws", _numbers("draw", self.draws))
-        _set(self, "extras", _arrays("extra", self.extras))
+        return self.nc.n_samples
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -232,7 +235,7 @@ class RunRecord:
         The policy's feature matrix φ over time.
     rounds : tuple of RoundRecord
         In order, ``rounds[i].index == i``.
-    final : FinalRecord or None
+    final : ExecutionRecord or None
         The evaluation after the last update (None if the run stored none).
     learner_state : dict of str to array
         The learner's state after the last round (e.g. its database of previous segments).
@@ -240,7 +243,7 @@ class RunRecord:
         Name of each segment code: ``segment_names[code]``.
     w_k0, w_p0 : array or None
         Initial stiffness and position weights, before round 0.
-    evaluations : dict of str to FinalRecord
+    evaluations : dict of str to ExecutionRecord
         Further named evaluations of the final policy, e.g. the constant-stiffness ones of Table 5.4
         (``'constant_50'``, ``'constant_1500'``).
     """
@@ -253,12 +256,12 @@ class RunRecord:
     t_s: np.ndarray
     features: np.ndarray
     rounds: tuple[RoundRecord, ...]
-    final: FinalRecord | None
+    final: ExecutionRecord | None
     learner_state: dict[str, np.ndarray]
     segment_names: tuple[str, ...]
     w_k0: np.ndarray | None = None
     w_p0: np.ndarray | None = None
-    evaluations: dict[str, FinalRecord] = dataclasses.field(default_factory=dict)
+    evaluations: dict[str, ExecutionRecord] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self):
         for name in ("task", "learner", "variant"):
@@ -283,14 +286,14 @@ class RunRecord:
             if rnd.n_samples != n:
                 raise ValueError(f"round {i} has {rnd.n_samples} samples, t_s has {n}")
             for name in ("segment", "prev_segment"):
-                codes = getattr(rnd, name)
+                codes = getattr(rnd.update, name)
                 if codes.size and codes.max() >= len(self.segment_names):
                     raise ValueError(
                         f"round {i} {name} uses code {codes.max()}, segment_names has {len(self.segment_names)}"
                     )
         for label, rec in [("final", self.final), *self.evaluations.items()]:
-            if rec is not None and rec.xi.shape[0] != n:
-                raise ValueError(f"evaluation {label!r} has {rec.xi.shape[0]} samples, t_s has {n}")
+            if rec is not None and rec.n_samples != n:
+                raise ValueError(f"evaluation {label!r} has {rec.n_samples} samples, t_s has {n}")
         for name in ("w_k0", "w_p0"):
             if getattr(self, name) is not None:
                 _set(self, name, _float_array(name, getattr(self, name), (None, None)))

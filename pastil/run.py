@@ -27,12 +27,12 @@ import numpy as np
 from pastil import config as cfgmod
 from pastil.config.run_config import RunConfig, check_log_rate, resolve_config
 from pastil.dataset import write_run
-from pastil.episode import EpisodeRecord, execute
+from pastil.episode import execute
 from pastil.errors import OutputExistsError, PastilError, UnstableSimulationError
 from pastil.io.provenance import ensure_writable
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
-from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.records import ExecutionRecord, RoundRecord, RunRecord
 from pastil.sim.world import SimulatorError, World
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
@@ -180,7 +180,7 @@ def combine(*hooks: RunHooks | None) -> RunHooks:
 
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
                  cfg: RunConfig, *, hooks: RunHooks | None = None, stage: Stage | None = None,
-                 command_seed: tuple[int, ...] = (0,)) -> EpisodeRecord:
+                 command_seed: tuple[int, ...] = (0,)) -> ExecutionRecord:
     """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
     under ``cfg``'s controller; with ``hooks``, in their window, and shown to their :meth:`RunHooks.on_execution`
     as ``stage``. The record holds the scene's events. ``command_seed`` seeds the command delays of a delayed
@@ -211,16 +211,11 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
     return dataclasses.replace(record, events=tuple(scene.events))
 
 
-def _final(task, t_log, ex: EpisodeRecord, draws, xi_ref: np.ndarray, k_max: float) -> FinalRecord:
-    cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies, stiffness_max_n_per_m=k_max)
-    extras = _body_extras(task, ex, "") | {"xi_ref": xi_ref}
-    return FinalRecord(ex.pose, ex.stiffness, cost, ex.events, draws, extras, q=ex.q)
-
-
-def _body_extras(task, ex: EpisodeRecord, suffix: str) -> dict[str, np.ndarray]:
-    """What a run stores of an execution besides its pose: the moving bodies' positions and the limits."""
-    bodies = {f"{name}_xyz{suffix}": xyz for name, xyz in ex.bodies.items() if name not in task.static_bodies}
-    return bodies | {f"limits{suffix}": ex.limits}
+def _kept(task, ex: ExecutionRecord, draws: dict[str, float], *, cost: dict[str, float] | None) -> ExecutionRecord:
+    """What a run keeps of an execution (what its file stores): its moving bodies, its ``draws`` and ``cost``, not
+    the loop's times and torques."""
+    moving = {name: xyz for name, xyz in ex.bodies.items() if name not in task.static_bodies}
+    return dataclasses.replace(ex, bodies=moving, draws=draws, cost=cost, t_s=None, torque_nm=None)
 
 
 def check_seed(seed) -> None:
@@ -261,23 +256,27 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
     w_k0, w_p0 = policy.w_k.copy(), policy.w_p.copy()
     k_max = cfg.policy.stiffness_max_n_per_m
 
+    def evaluated(ex: ExecutionRecord, draws: dict[str, float]) -> ExecutionRecord:
+        """The execution ``ex`` as the run keeps it, costed."""
+        cost = task.cost(t_log, ex.pose, ex.stiffness, ex.bodies, stiffness_max_n_per_m=k_max)
+        return _kept(task, ex, draws, cost=cost)
+
     def finish(done: list[RoundRecord], learned: Policy, draw_from: np.random.Generator,
                shown_to: RunHooks) -> RunRecord:
         """The record of the rounds ``done``, ``learned`` evaluated after them under the next draws of
         ``draw_from``, shown to ``shown_to``."""
         draws = task.draw(draw_from)
         reference = learned.rollout(t_ctrl)
-        final = _final(task, t_log, execute_task(task, reference, learned.stiffness(t_ctrl), draws, None, cfg,
-                                                 hooks=shown_to, stage=Stage("final", len(done), cfg.rounds),
-                                                 command_seed=(seed, len(done), 2)), draws,
-                       reference[:: cfg.log_every], k_max)
+        final = evaluated(execute_task(task, reference, learned.stiffness(t_ctrl), draws, None, cfg,
+                                       hooks=shown_to, stage=Stage("final", len(done), cfg.rounds),
+                                       command_seed=(seed, len(done), 2)), draws)
         evaluations = {}
         for j, k in enumerate(cfg.constant_stiffness_evaluations_n_per_m):
             constant = np.full((n_ctrl, 3), float(k))
             ex = execute_task(task, reference, constant, draws, None, cfg, hooks=shown_to,
                               stage=Stage(f"constant {k:g} N/m", len(done), cfg.rounds),
                               command_seed=(seed, len(done), 3 + j))
-            evaluations[f"constant_{k:g}"] = _final(task, t_log, ex, draws, reference[:: cfg.log_every], k_max)
+            evaluations[f"constant_{k:g}"] = evaluated(ex, draws)
         return RunRecord(
             task=task_name, learner=learner_name, variant=variant, seed=int(seed),
             config=cfgmod.to_dict(dataclasses.replace(cfg, rounds=len(done)))
@@ -305,15 +304,10 @@ def run_experiment(task_name: str, learner_name: str, cfg: RunConfig, seed: int,
                 break
         update = learner.update(t_log, xi_ref, nc.pose, corr.pose, policy)
         policy = policy.updated(update)
-        rounds.append(RoundRecord(
-            index=i, xi_ref=xi_ref, xi_nc=nc.pose, xi_corr=corr.pose, stiffness=nc.stiffness,
-            dK=update.dK, dP=update.dP, segment=update.segment, prev_segment=update.prev_segment,
-            dw_k=update.dw_k, dw_p=update.dw_p, w_k=policy.w_k, w_p=policy.w_p,
-            cost=task.cost(t_log, nc.pose, nc.stiffness, nc.bodies, stiffness_max_n_per_m=k_max), events=nc.events,
-            draws=draws,
-            oracle_force_n=corr.force_n, extras=_body_extras(task, nc, "_nc") | _body_extras(task, corr, "_corr"),
-            q_nc=nc.q, q_corr=corr.q,
-        ))
+        # the round's cost and events are its ξ_nc's: a run file keeps none of its ξ_corr
+        rounds.append(RoundRecord(index=i, nc=evaluated(nc, draws),
+                                  corr=dataclasses.replace(_kept(task, corr, draws, cost=None), events=()),
+                                  update=update, w_k=policy.w_k, w_p=policy.w_p))
         # the record so far is evaluated headless, with a copy of the generator: the rounds to come draw what they
         # would without it
         hooks.after_round(rounds[-1], functools.partial(finish, list(rounds), policy, copy.deepcopy(rng), RunHooks()))

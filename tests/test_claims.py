@@ -11,7 +11,8 @@ from pastil import config as cfgmod
 from pastil.dataset import write_run
 from pastil.errors import DataFileError
 from pastil.io.provenance import atomic_h5, stamp
-from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.learning import Update
+from pastil.records import ExecutionRecord, RoundRecord, RunRecord
 from pastil.run import resolve_config
 
 N = 105  # samples of a synthetic execution (20 Hz over the 5.2 s episodes)
@@ -31,11 +32,14 @@ def run_file(tmp, task, learner, variant="default", seed=0, curve=None, *, stiff
     pose = np.zeros((N, 6)) if xi is None else xi
     ref = pose if xi_ref is None else xi_ref
     zeros, w = np.zeros((N, 6)), np.zeros((4, 3))
+    update = Update(dK=zeros, dP=zeros, segment=zeros.astype(np.int8), prev_segment=zeros.astype(np.int8), dw_k=w,
+                    dw_p=w)
     rounds = tuple(RoundRecord(
-        index=i, xi_ref=ref if i else np.zeros((N, 6)) + ref[:1], xi_nc=pose, xi_corr=pose, stiffness=stiffness,
-        dK=zeros, dP=zeros, segment=zeros.astype(np.int8), prev_segment=zeros.astype(np.int8), dw_k=w, dw_p=w, w_k=w,
-        w_p=w, cost=cost[i], events=events, draws={}, oracle_force_n=np.zeros((N, 3))) for i in range(n_rounds))
-    final = FinalRecord(xi=pose, stiffness=stiffness, cost=cost[-1], events=events, extras={"xi_ref": ref})
+        index=i, nc=ExecutionRecord(pose=pose, stiffness=stiffness, reference=ref if i else np.zeros((N, 6)) + ref[:1],
+                                    cost=cost[i], events=events),
+        corr=ExecutionRecord(pose=pose, stiffness=stiffness, teacher_force_n=np.zeros((N, 3))),
+        update=update, w_k=w, w_p=w) for i in range(n_rounds))
+    final = ExecutionRecord(pose=pose, stiffness=stiffness, reference=ref, cost=cost[-1], events=events)
     record = RunRecord(task=task, learner=learner, variant=variant, seed=seed, config=config, t_s=t,
                        features=np.ones((N, 4)) / 4, rounds=rounds, final=final, learner_state={},
                        segment_names=("none",), evaluations=evaluations or {})
@@ -208,7 +212,7 @@ def stiffness_learning_better(tmp, holds):
 
 def table_5_4_order(tmp, holds):
     def ev(total):
-        return FinalRecord(xi=np.zeros((N, 6)), stiffness=np.full((N, 3), 50.0), cost={"total": total})
+        return ExecutionRecord(pose=np.zeros((N, 6)), stiffness=np.full((N, 3), 50.0), cost={"total": total})
     evaluations = {"constant_50": ev(0.16), "constant_1500": ev(0.28 if holds else 0.1)}
     return [run_file(tmp, "reuse", "ha-pastil", "constant-stiffness-eval", curve={"total": [1.0, 0.15]},
                      evaluations=evaluations)], None

@@ -72,7 +72,7 @@ def test_torques_never_exceed_the_panda_limits_even_when_saturated():
         rec = execute(w, hold(x0, 600), np.full((600, 3), 1500.0), q_nominal=Q_NOM, log_every=1,
                       force_fn=lambda t, p, v: np.array([0.0, 0.0, -400.0]),
                       controller=ControllerConfig(max_joint_speed_ratio=10.0, max_saturation_s=10.0))
-    assert rec.max_torque_ratio == 1.0  # the clamp was active
+    assert rec.limits[1] == 1.0  # the clamp was active: the largest torque ratio
     assert np.all(np.abs(rec.torque_nm) <= panda.TORQUE_LIMITS_NM)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -29,9 +30,12 @@ from pastil.dataset import (
 )
 from pastil.errors import DataFileError, OutputExistsError
 from pastil.io.provenance import atomic_h5, stamp
-from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.learning import Update
+from pastil.records import ExecutionRecord, RoundRecord, RunRecord
 from pastil.tasks import PushConfig, PushTask
 from pastil.tasks.base import named_weights
+
+SCHEMA_1 = Path(__file__).parent / "data" / "schema1_lift_ha-pastil.h5"  # kept as written by a pastil of schema 1
 
 SEGMENTS = ("none", "consistent", "inconsistent", "first")
 
@@ -80,56 +84,58 @@ def synthetic_run(n_rounds=3, n_samples=520, n_features=25, final=True, seed=0) 
         force[:, 1] = np.clip(400 * (xi_corr[:, 1] - xi_nc[:, 1]), -148.5, 148.5) * correcting
         err = (xi_corr - xi_nc) * correcting[:, None]
         segment = np.where(correcting[:, None], 1 + (np.abs(err) > 0.01), 0).astype(np.int8)
-        prev = np.zeros_like(segment) if i == 0 else rounds[-1].segment
+        prev = np.zeros_like(segment) if i == 0 else rounds[-1].update.segment
         dK = np.where(segment == 1, 20.0, np.where(segment == 2, -30.0, 0.0)) * np.abs(err) * 100
         dP = 0.5 * err
         dw_k = np.linalg.lstsq(phi, dK[:, :3], rcond=None)[0]
         dw_p = np.linalg.lstsq(phi, dP, rcond=None)[0]
         w_k, w_p = w_k + dw_k, w_p + dw_p
         box = xi_nc[:, :3] + [0, 0.1, 0]
-        rounds.append(RoundRecord(
-            index=i, xi_ref=xi_ref, xi_nc=xi_nc, xi_corr=xi_corr, stiffness=phi @ w_k, dK=dK, dP=dP,
-            segment=segment, prev_segment=prev, dw_k=dw_k, dw_p=dw_p, w_k=w_k, w_p=w_p,
+        shared = {"reference": xi_ref, "stiffness": phi @ w_k, "draws": {"mass_kg": mass}}
+        nc = ExecutionRecord(
+            pose=xi_nc, q=_joints(t, i), bodies={"box": box}, limits=np.array([0.4 + 0.1 * i, 0.7]),
             cost={"total": 1.0 / (i + 1), "c_y": 0.5 / (i + 1), "c_t": 0.3 / (i + 1), "c_s": 0.2 / (i + 1)},
-            events=(("contact_begin", 0.8 + 0.01 * i), ("mass_change", 2.1), ("contact_end", 3.9)),
-            draws={"mass_kg": mass}, oracle_force_n=force,
-            extras={"box_xyz_nc": box, "box_xyz_corr": xi_corr[:, :3] + [0, 0.1, 0]},
-            q_nc=_joints(t, i), q_corr=_joints(t, i + 0.5),
-        ))
+            events=(("contact_begin", 0.8 + 0.01 * i), ("mass_change", 2.1), ("contact_end", 3.9)), **shared)
+        corr = ExecutionRecord(pose=xi_corr, teacher_force_n=force, q=_joints(t, i + 0.5),
+                               bodies={"box": xi_corr[:, :3] + [0, 0.1, 0]}, limits=np.array([0.9, 1.0]), **shared)
+        update = Update(dK=dK, dP=dP, segment=segment, prev_segment=prev, dw_k=dw_k, dw_p=dw_p)
+        rounds.append(RoundRecord(index=i, nc=nc, corr=corr, update=update, w_k=w_k, w_p=w_p))
     fin = None
     evaluations = {}
     if final:
         _, xi = _execution(t, rng, 0.08, 2.5)
-        fin = FinalRecord(xi=xi, stiffness=phi @ w_k, cost={"total": 0.2, "c_y": 0.1, "c_t": 0.05, "c_s": 0.05},
-                          events=(("contact_begin", 0.79),), draws={"mass_kg": 2.5}, extras={"box_xyz": xi[:, :3]},
-                          q=_joints(t, 7.0))
-        evaluations = {"constant_50": FinalRecord(xi=xi, stiffness=np.full((n_samples, 3), 50.0),
-                                                  cost={"total": 0.4, "c_y": 0.3}, events=(), q=_joints(t, 8.0))}
+        fin = ExecutionRecord(pose=xi, stiffness=phi @ w_k, reference=xi + 0.01, q=_joints(t, 7.0),
+                              bodies={"box": xi[:, :3]}, limits=np.array([0.5, 0.8]),
+                              cost={"total": 0.2, "c_y": 0.1, "c_t": 0.05, "c_s": 0.05},
+                              events=(("contact_begin", 0.79),), draws={"mass_kg": 2.5})
+        evaluations = {"constant_50": ExecutionRecord(pose=xi, stiffness=np.full((n_samples, 3), 50.0),
+                                                      cost={"total": 0.4, "c_y": 0.3}, events=(), q=_joints(t, 8.0))}
     config = {"rounds": n_rounds, "learner": {"alpha": 2.5, "offsets": [0.01, 0.02]}, "task": {"name": "push"}}
     return RunRecord(task="push", learner="ha-pastil", variant="default", seed=seed, config=config, t_s=t,
                      features=phi, rounds=tuple(rounds), final=fin,
-                     learner_state={"prev_segment": rounds[-1].segment if rounds else np.zeros((n_samples, 6),
+                     learner_state={"prev_segment": rounds[-1].update.segment if rounds else np.zeros((n_samples, 6),
                                                                                                np.int8),
                                     "n_updates": np.int64(n_rounds)},
                      segment_names=SEGMENTS, w_k0=w_k0, w_p0=w_p0, evaluations=evaluations)
 
 
-def _assert_same_arrays(a, b, fields):
-    for name in fields:
-        x, y = getattr(a, name), getattr(b, name)
-        assert x.dtype == y.dtype and x.shape == y.shape, name
-        assert x.tobytes() == y.tobytes(), name
-
-
-def _assert_same_dicts_of_arrays(a, b):
-    assert list(a) == list(b)
-    for k in a:
-        assert np.asarray(a[k]).dtype == np.asarray(b[k]).dtype and np.array_equal(a[k], b[k]), k
-
-
-ROUND_ARRAYS = ["xi_ref", "xi_nc", "xi_corr", "stiffness", "dK", "dP", "segment", "prev_segment", "dw_k", "dw_p",
-                "w_k", "w_p", "oracle_force_n", "q_nc", "q_corr"]
-FINAL_ARRAYS = ["xi", "stiffness", "q"]
+def assert_identical(a, b, where="record"):
+    """Every array and value of two records, bit for bit."""
+    if dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            assert_identical(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for key in a:
+            assert_identical(a[key], b[key], f"{where}[{key!r}]")
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_identical(x, y, f"{where}[{i}]")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes(), where
+    else:
+        assert a == b, where
 
 
 def test_round_trip_is_bit_identical(tmp_path):
@@ -137,18 +143,23 @@ def test_round_trip_is_bit_identical(tmp_path):
     back = read_run(write_run(tmp_path / "run.h5", run))
     assert (back.task, back.learner, back.variant, back.seed) == ("push", "ha-pastil", "default", 0)
     assert back.config == run.config and back.segment_names == SEGMENTS
-    _assert_same_arrays(back, run, ["t_s", "features", "w_k0", "w_p0"])
-    _assert_same_dicts_of_arrays(back.learner_state, run.learner_state)
-    assert len(back.rounds) == 3
-    for r, s in zip(back.rounds, run.rounds):
-        _assert_same_arrays(r, s, ROUND_ARRAYS)
-        assert r.index == s.index and r.cost == s.cost and r.events == s.events and r.draws == s.draws
-        _assert_same_dicts_of_arrays(r.extras, s.extras)
-    for r, s in [(back.final, run.final), *zip(back.evaluations.values(), run.evaluations.values())]:
-        _assert_same_arrays(r, s, FINAL_ARRAYS)
-        assert r.cost == s.cost and r.events == s.events and r.draws == s.draws
-        _assert_same_dicts_of_arrays(r.extras, s.extras)
-    assert list(back.evaluations) == ["constant_50"]
+    assert len(back.rounds) == 3 and list(back.evaluations) == ["constant_50"]
+    assert_identical(back, run)  # every field of every record, the executions' and the updates', bit for bit
+
+
+def test_the_records_lie_in_the_file_under_today_s_names(tmp_path):
+    run = synthetic_run()
+    with h5py.File(write_run(tmp_path / "run.h5", run), "r") as f:
+        g, r = f["round_001"], run.rounds[1]
+        for ds, value in (("xi_ref", r.nc.reference), ("xi_nc", r.nc.pose), ("xi_corr", r.corr.pose),
+                          ("stiffness", r.nc.stiffness), ("dK", r.update.dK), ("dw_p", r.update.dw_p),
+                          ("oracle_force", r.corr.teacher_force_n), ("q_nc", r.nc.q), ("q_corr", r.corr.q),
+                          ("extras/box_xyz_nc", r.nc.bodies["box"]), ("extras/limits_corr", r.corr.limits)):
+            assert np.array_equal(g[ds][()], value), ds
+        assert list(g["extras"]) == ["box_xyz_nc", "limits_nc", "box_xyz_corr", "limits_corr"]
+        assert list(f["final/extras"]) == ["box_xyz", "limits", "xi_ref"]
+        assert np.array_equal(f["final/extras/xi_ref"][()], run.final.reference)
+        assert list(f["evaluations/constant_50/extras"]) == []  # no reference, bodies or limits given
 
 
 def test_run_without_final_or_rounds_round_trips(tmp_path):
@@ -166,14 +177,14 @@ def test_layout_is_readable_with_plain_h5py(tmp_path):
         assert f["t"].shape == (520,) and f["features"].shape == (520, 25)
         g = f["round_001"]
         assert g["xi_nc"].compression == "gzip" and g["xi_nc"].shuffle
-        assert np.array_equal(g["oracle_force"][()], run.rounds[1].oracle_force_n)
+        assert np.array_equal(g["oracle_force"][()], run.rounds[1].corr.teacher_force_n)
         assert g["q_corr"].shape == (520, 9) and g["q_corr"].attrs["units"] == "rad, rad, rad, rad, rad, rad, rad, m, m"
         assert f["final/q"].shape == f["evaluations/constant_50/q"].shape == (520, 9)
         assert g["segment"].dtype == np.int8
         assert list(g["segment"].attrs["code_names"]) == list(SEGMENTS)
-        assert g.attrs["cost"] == run.rounds[1].cost["total"] and g.attrs["cost_c_y"] == run.rounds[1].cost["c_y"]
+        assert g.attrs["cost"] == run.rounds[1].nc.cost["total"] and g.attrs["cost_c_y"] == run.rounds[1].nc.cost["c_y"]
         assert list(g["events/name"].asstr()[()]) == ["contact_begin", "mass_change", "contact_end"]
-        assert g["events/time_s"][1] == 2.1 and g["draws"].attrs["mass_kg"] == run.rounds[1].draws["mass_kg"]
+        assert g["events/time_s"][1] == 2.1 and g["draws"].attrs["mass_kg"] == run.rounds[1].nc.draws["mass_kg"]
         assert f["final"].attrs["cost"] == 0.2 and f["evaluations/constant_50"].attrs["cost_c_y"] == 0.3
 
 
@@ -259,10 +270,28 @@ def as_schema_2(path):
 def test_a_file_of_schema_2_reads_with_no_joint_positions_and_everything_else(tmp_path):
     run = synthetic_run(n_rounds=2)
     back = read_run(as_schema_2(write_run(tmp_path / "run.h5", run)))
-    assert [(r.q_nc, r.q_corr) for r in back.rounds] == [(None, None)] * 2
+    assert [(r.nc.q, r.corr.q) for r in back.rounds] == [(None, None)] * 2
     assert back.final.q is None and back.evaluations["constant_50"].q is None
-    _assert_same_arrays(back.rounds[1], run.rounds[1], ROUND_ARRAYS[:-2])
+    r = run.rounds[1]
+    assert_identical(back.rounds[1], dataclasses.replace(r, nc=dataclasses.replace(r.nc, q=None),
+                                                         corr=dataclasses.replace(r.corr, q=None)))
     assert "schema 2" in summary(tmp_path / "run.h5")
+
+
+def test_a_file_of_schema_1_reads_into_today_s_records():
+    run = read_run(SCHEMA_1)
+    with h5py.File(SCHEMA_1, "r") as f:
+        assert f.attrs["schema_version"] == 1
+        rnd, g = run.rounds[0], f["round_000"]
+        assert np.array_equal(rnd.nc.reference, g["xi_ref"][()])
+        assert np.array_equal(rnd.corr.reference, rnd.nc.reference)
+        assert np.array_equal(rnd.corr.teacher_force_n, g["oracle_force"][()]) and rnd.nc.teacher_force_n is None
+        assert np.array_equal(rnd.corr.bodies["box"], g["extras/box_xyz_corr"][()])
+        assert np.array_equal(rnd.nc.limits, g["extras/limits_nc"][()]) and rnd.nc.q is None
+        assert rnd.nc.cost["total"] == g.attrs["cost"] and rnd.corr.cost is None
+        assert np.array_equal(rnd.update.segment, g["segment"][()]) and rnd.update.segment.dtype == np.int8
+        assert np.array_equal(run.final.reference, f["final/extras/xi_ref"][()])
+        assert set(run.final.bodies) == {"box"} and run.final.q is None
 
 
 def test_costs_table_equals_the_attributes(tmp_path):
@@ -304,20 +333,27 @@ def test_size_of_a_15_round_run_at_520_samples(tmp_path):
     assert size_mb < 3.0
 
 
-@pytest.mark.parametrize("change, message", [
-    (dict(xi_nc=np.zeros((519, 6))), r"xi_nc must have shape \(520, 6\), got \(519, 6\)"),
-    (dict(cost={"c_y": 1.0}), r"cost must contain 'total'"),
-    (dict(segment=np.full((520, 6), 1.5)), r"segment must hold integer codes"),
-    (dict(w_k=np.zeros((3, 3))), r"w_k must have shape \(25, 3\), got \(3, 3\)"),
-    (dict(extras={"a/b": np.zeros(3)}), r"extra name must be non-empty without '/'"),
-    (dict(q_nc=np.zeros((520, 7))), r"q_nc must have shape \(520, 9\), got \(520, 7\)"),
+@pytest.mark.parametrize("part, change, message", [
+    ("corr", dict(pose=np.zeros((519, 6)), reference=None, stiffness=np.zeros((519, 3)), teacher_force_n=None,
+                  q=None, bodies={}), r"corr has 519 samples, nc has 520"),
+    ("nc", dict(cost={"c_y": 1.0}), r"cost must contain 'total'"),
+    ("nc", dict(cost=None), r"nc must have its cost"),
+    ("update", dict(segment=np.full((520, 6), 1.5)), r"segment must hold integer codes"),
+    ("update", dict(dK=np.zeros((520, 3))), r"dK must have shape \(520, 6\), got \(520, 3\)"),
+    ("", dict(w_k=np.zeros((3, 3))), r"w_k must have shape \(25, 3\), got \(3, 3\)"),
+    ("nc", dict(bodies={"a/b": np.zeros((520, 3))}), r"body name must be non-empty without '/'"),
+    ("corr", dict(q=np.zeros((520, 7))), r"q must have shape \(520, 9\), got \(520, 7\)"),
+    ("nc", dict(limits=np.zeros(3)), r"limits must have shape \(2\), got \(3,\)"),
 ])
-def test_round_record_refuses_bad_shapes_and_names(change, message):
+def test_round_record_refuses_bad_shapes_and_names(part, change, message):
     rnd = synthetic_run(n_rounds=1, final=False).rounds[0]
-    fields = {k: getattr(rnd, k) for k in rnd.__dataclass_fields__}
-    fields.update(change)
     with pytest.raises(ValueError, match=message):
-        RoundRecord(**fields)
+        if part:
+            fields = {k: getattr(getattr(rnd, part), k) for k in getattr(rnd, part).__dataclass_fields__}
+            built = type(getattr(rnd, part))(**(fields | change))
+            dataclasses.replace(rnd, **{part: built})
+        else:
+            dataclasses.replace(rnd, **change)
 
 
 def test_run_record_refuses_nan_in_config_and_unnamed_codes():
@@ -349,17 +385,13 @@ def test_partial_readers_give_what_read_run_gives(tmp_path):
     t = read_time(path)
     assert t.dtype == whole.t_s.dtype and t.tobytes() == whole.t_s.tobytes()
     for i in (0, 2):
-        r, s = read_round(path, i), whole.rounds[i]
-        _assert_same_arrays(r, s, ROUND_ARRAYS)
-        assert r.index == i and r.cost == s.cost and r.events == s.events and r.draws == s.draws
-        _assert_same_dicts_of_arrays(r.extras, s.extras)
+        assert_identical(read_round(path, i), whole.rounds[i])
     final = read_final(path)
-    _assert_same_arrays(final, whole.final, FINAL_ARRAYS)
-    assert final.cost == whole.final.cost and final.events == whole.final.events == (("contact_begin", 0.79),)
-    _assert_same_dicts_of_arrays(final.extras, whole.final.extras)
+    assert_identical(final, whole.final)
+    assert final.events == (("contact_begin", 0.79),)
     evaluations = read_evaluations(path)
     assert list(evaluations) == ["constant_50"]
-    _assert_same_arrays(evaluations["constant_50"], whole.evaluations["constant_50"], FINAL_ARRAYS)
+    assert_identical(evaluations["constant_50"], whole.evaluations["constant_50"])
 
 
 def test_partial_readers_refuse_what_the_run_lacks(tmp_path):

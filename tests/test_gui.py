@@ -3,7 +3,6 @@ one (Xvfb), one window for a whole run, aimed at the task, paced, with its drawi
 bit for bit the data of a headless run."""
 
 import contextlib
-import dataclasses
 import shutil
 import subprocess
 import time
@@ -18,6 +17,7 @@ from pastil.gui.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
 from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, TASK_VIEWS, stiffness_axes
 from pastil.run import RunHooks, combine, resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
+from test_dataset import assert_identical as _assert_identical
 
 
 @pytest.mark.parametrize("display", [None, ":4242"])  # unset, and a display no server answers
@@ -148,25 +148,6 @@ def _never_drawing(window):
     """:meth:`GuiWindow.drawing_paused` that leaves the window not drawing once the world is built in it."""
     yield
     world_module.p.configureDebugVisualizer(world_module.p.COV_ENABLE_RENDERING, 0, physicsClientId=window.client)
-
-
-def _assert_identical(a, b, where="record"):
-    """Every array and value of two records, bit for bit."""
-    if dataclasses.is_dataclass(a):
-        for f in dataclasses.fields(a):
-            _assert_identical(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for key in a:
-            _assert_identical(a[key], b[key], f"{where}[{key!r}]")
-    elif isinstance(a, (tuple, list)):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _assert_identical(x, y, f"{where}[{i}]")
-    elif isinstance(a, np.ndarray):
-        assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes(), where
-    else:
-        assert a == b, where
 
 
 def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the_data_of_a_headless_one(

@@ -75,9 +75,9 @@ def test_a_raised_stiffness_bound_is_honoured_by_policy_controller_and_cost(tmp_
                  "--set", "policy.initial_stiffness_n_per_m=2000"])
     assert code == 0
     run = read_run(tmp_path / run_file_name("lift", "ha-pastil", "default", 0))
-    k = run.rounds[0].stiffness
+    k = run.rounds[0].nc.stiffness
     np.testing.assert_allclose(k, 2000.0, rtol=1e-12)  # the controller ran it, beyond the default bound
-    assert run.rounds[0].cost["c_s"] == pytest.approx(k.mean() / 2000.0, rel=1e-12)  # c_s is normalised by it
+    assert run.rounds[0].nc.cost["c_s"] == pytest.approx(k.mean() / 2000.0, rel=1e-12)  # c_s is normalised by it
 
 
 def test_a_bound_the_policy_cannot_have_is_refused_before_any_work(capsys):

@@ -15,10 +15,11 @@ def test_the_y_update_is_split_by_segment_and_oracle_sign_and_sums_to_the_whole(
     rng = np.random.default_rng(0)
     rounds = []
     for r in base.rounds:
-        segment = rng.integers(0, 5, r.segment.shape).astype(np.int8)
-        force = r.oracle_force_n.copy()
+        segment = rng.integers(0, 5, r.update.segment.shape).astype(np.int8)
+        force = r.corr.teacher_force_n.copy()
         force[:, 1] = rng.normal(0, 10, len(force))
-        rounds.append(dataclasses.replace(r, segment=segment, oracle_force_n=force))
+        rounds.append(dataclasses.replace(r, update=dataclasses.replace(r.update, segment=segment),
+                                          corr=dataclasses.replace(r.corr, teacher_force_n=force)))
     run = dataclasses.replace(base, task="push", learner="ha-pastil", rounds=tuple(rounds),
                               segment_names=("Beyond", "Towards", "Away", "None", "Uninitialized"))
     path = write_run(tmp_path / "push.h5", run)
@@ -26,11 +27,11 @@ def test_the_y_update_is_split_by_segment_and_oracle_sign_and_sums_to_the_whole(
     assert list(table["round"]) == [0, 1, 2]
     for row, r in zip(table.itertuples(), rounds):
         parts = table.loc[row.Index, [c for c in table.columns if c.startswith("dP_y ")]]
-        assert parts.sum() == pytest.approx(r.dP[:, 1].sum(), abs=1e-12)
-        away = r.segment[:, 1] == 2
-        braking = r.dP[away & (r.oracle_force_n[:, 1] < 0), 1].sum()
+        assert parts.sum() == pytest.approx(r.update.dP[:, 1].sum(), abs=1e-12)
+        away = r.update.segment[:, 1] == 2
+        braking = r.update.dP[away & (r.corr.teacher_force_n[:, 1] < 0), 1].sum()
         assert table.loc[row.Index, "dP_y Away, oracle braking"] == pytest.approx(braking, abs=1e-12)
-        assert table.loc[row.Index, "cost_total"] == r.cost["total"]
+        assert table.loc[row.Index, "cost_total"] == r.nc.cost["total"]
     assert [p.suffix for p in fig_push_turn([path], tmp_path)] == [".png", ".pdf"]
 
 

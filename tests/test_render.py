@@ -39,8 +39,8 @@ def test_the_logged_joints_reproduce_the_logged_end_effector_pose_and_read_back_
     path, record = short_run
     back = read_run(path)
     rnd = back.rounds[0]
-    executions = {"nc": (rnd.q_nc, rnd.xi_nc), "corr": (rnd.q_corr, rnd.xi_corr),
-                  "final": (back.final.q, back.final.xi)}
+    executions = {"nc": (rnd.nc.q, rnd.nc.pose), "corr": (rnd.corr.q, rnd.corr.pose),
+                  "final": (back.final.q, back.final.pose)}
     q_nominal = np.asarray(read_replay(path).task.nominal_orientation_xyzw)
     with World() as world:
         for name, (q, xi) in executions.items():
@@ -55,8 +55,8 @@ def test_the_logged_joints_reproduce_the_logged_end_effector_pose_and_read_back_
             np.testing.assert_allclose(pose_from_position_quat(fk[:, :3], fk[:, 3:], q_nominal), xi, rtol=0,
                                        atol=1e-6, err_msg=name)
             assert np.all((q[:, 7:] >= 0.0) & (q[:, 7:] <= 0.04)), f"{name}: fingers beyond their travel"
-    assert not np.array_equal(rnd.q_nc, rnd.q_corr)  # the teacher moved the arm
-    for a, b in [(rnd.q_nc, record.rounds[0].q_nc), (rnd.q_corr, record.rounds[0].q_corr),
+    assert not np.array_equal(rnd.nc.q, rnd.corr.q)  # the teacher moved the arm
+    for a, b in [(rnd.nc.q, record.rounds[0].nc.q), (rnd.corr.q, record.rounds[0].corr.q),
                  (back.final.q, record.final.q)]:
         assert a.dtype == b.dtype == np.float64 and a.tobytes() == b.tobytes()
 

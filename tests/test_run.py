@@ -10,6 +10,7 @@ import pytest
 from pastil.cli import main
 from pastil.dataset import read_run
 from pastil.run import resolve_config, run_file_name
+from test_dataset import assert_identical
 
 SHORT = ["--set", "task.duration_s=1.0", "--rounds", "2"]
 
@@ -31,13 +32,13 @@ def test_run_file_holds_every_round_and_the_learner_update_is_the_weight_change(
     w_k, w_p = rec.w_k0, rec.w_p0
     for rnd in rec.rounds:
         # Algorithm 1: the stored weights are the previous ones plus the stored increments (clamped for K).
-        np.testing.assert_allclose(rnd.w_p, w_p + rnd.dw_p, atol=1e-12)
-        np.testing.assert_allclose(rnd.w_k, np.clip(w_k + rnd.dw_k, 10.0, 1500.0), atol=1e-12)
-        assert rnd.xi_ref.shape == rnd.xi_nc.shape == rnd.xi_corr.shape == (100, 6)
-        assert 2.0 <= rnd.draws["mass_kg"] <= 3.0  # drawn even though these 1 s episodes end before 1.6 s
+        np.testing.assert_allclose(rnd.w_p, w_p + rnd.update.dw_p, atol=1e-12)
+        np.testing.assert_allclose(rnd.w_k, np.clip(w_k + rnd.update.dw_k, 10.0, 1500.0), atol=1e-12)
+        assert rnd.nc.reference.shape == rnd.nc.pose.shape == rnd.corr.pose.shape == (100, 6)
+        assert 2.0 <= rnd.nc.draws["mass_kg"] <= 3.0  # drawn even though these 1 s episodes end before 1.6 s
         w_k, w_p = rnd.w_k, rnd.w_p
     # the round's stiffness is the one the previous weights gave
-    np.testing.assert_allclose(rec.rounds[1].stiffness, np.clip(rec.features @ rec.rounds[0].w_k, 10, 1500),
+    np.testing.assert_allclose(rec.rounds[1].nc.stiffness, np.clip(rec.features @ rec.rounds[0].w_k, 10, 1500),
                                rtol=1e-9)
     with h5py.File(lift_file) as f:
         assert f.attrs["task"] == "lift" and f.attrs["learner"] == "ha-pastil" and f.attrs["seed"] == 4
@@ -47,10 +48,7 @@ def test_run_file_holds_every_round_and_the_learner_update_is_the_weight_change(
 def test_same_seed_gives_bit_identical_files(lift_file, tmp_path):
     assert _run(tmp_path) == 0
     a, b = read_run(lift_file), read_run(tmp_path / lift_file.name)
-    for ra, rb in zip(a.rounds, b.rounds):
-        for name in ("xi_ref", "xi_nc", "xi_corr", "dK", "dP", "w_k", "w_p", "oracle_force_n"):
-            np.testing.assert_array_equal(getattr(ra, name), getattr(rb, name))
-        assert ra.cost == rb.cost and ra.draws == rb.draws
+    assert_identical(a, b)
 
 
 def test_variants_change_the_configuration_as_section_5_3_3_says():

@@ -88,7 +88,8 @@ def test_learning_curve_summary_shows_a_curve_that_turns_back_up(tmp_path):
     paths = []
     for seed, curve in enumerate(((0.5, 0.2, 0.3, 0.4), (0.6, 0.3, 0.1, 0.2))):
         base = synthetic_run(n_rounds=3, n_samples=60, n_features=10, seed=seed)
-        rounds = tuple(dataclasses.replace(r, cost={"total": c}) for r, c in zip(base.rounds, curve))
+        rounds = tuple(dataclasses.replace(r, nc=dataclasses.replace(r.nc, cost={"total": c}))
+                       for r, c in zip(base.rounds, curve))
         run = dataclasses.replace(base, task="push", learner="pastil", seed=seed, rounds=rounds,
                                   final=dataclasses.replace(base.final, cost={"total": curve[-1]}))
         paths.append(write_run(tmp_path / f"{seed}.h5", run))

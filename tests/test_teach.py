@@ -183,12 +183,12 @@ def test_a_session_logs_the_person_s_force_as_the_oracle_s_and_records_the_teach
     assert taught.ended == "done" and taught.path.exists()
     run = read_run(taught.path)
     (rnd,) = run.rounds
-    force = rnd.oracle_force_n
+    force = rnd.corr.teacher_force_n
     # pressed at the first look of ξ_corr (after its step 0), released at its 21st (after step 200)
     pushed = np.linalg.norm(force, axis=1) > 0
     assert pushed[1:21].all() and not pushed[0] and not pushed[21:].any()
     assert force[1, 2] > 0 and np.linalg.norm(force, axis=1).max() <= CAP + 1e-9  # up to the handle at first; capped
-    assert np.linalg.norm(rnd.xi_corr[20, :3] - rnd.xi_nc[20, :3]) > 0.005  # the person moved the gripper
+    assert np.linalg.norm(rnd.corr.pose[20, :3] - rnd.nc.pose[20, :3]) > 0.005  # the person moved the gripper
     assert run.config["teacher"] == "human" and run.config["rounds"] == 1
     assert run.config["teacher_config"]["handle"]["max_force_n"] == CAP
     # an ordinary run file: the readers, the tables and inspect take it as they take an oracle run's
@@ -217,9 +217,9 @@ def test_a_paused_session_has_written_its_rounds_a_redo_replaces_a_correction_an
     assert stopped.ended == "stopped" and stopped.path == path
     run = read_run(path)
     assert len(run.rounds) == 1 and run.config["rounds"] == 1 and run.final is not None
-    assert np.array_equal(seen["paused"].final.xi, run.final.xi)
+    assert np.array_equal(seen["paused"].final.pose, run.final.pose)
     # the round learned from its second correction: 30 N up from the keyboard, nothing from the mouse
-    force = run.rounds[0].oracle_force_n
+    force = run.rounds[0].corr.teacher_force_n
     np.testing.assert_array_equal(force[2:12], np.tile([0.0, 0.0, 30.0], (10, 1)))  # held from the second look on
     assert not force[12:].any() and not force[:2].any()
     # what the file's final evaluation draws is what an ordinary run of as many rounds draws
@@ -246,8 +246,8 @@ def test_from_continues_the_saved_policy_and_learner(taught, tmp_path, camera):
     continued = read_run(_session(tmp_path, frames, camera, start_path=taught.path).path)
     assert np.array_equal(continued.w_k0, start.rounds[-1].w_k) and np.array_equal(continued.w_p0, start.rounds[-1].w_p)
     # the first reference executed is the saved final one, and the learner remembers the saved round's segments
-    assert np.array_equal(continued.rounds[0].xi_ref, start.final.extras["xi_ref"])
-    assert np.array_equal(continued.rounds[0].prev_segment, start.learner_state["prev_segment"])
+    assert np.array_equal(continued.rounds[0].nc.reference, start.final.reference)
+    assert np.array_equal(continued.rounds[0].update.prev_segment, start.learner_state["prev_segment"])
 
 
 def test_from_refuses_another_run_in_one_line(taught, tmp_path):

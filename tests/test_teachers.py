@@ -64,19 +64,20 @@ def test_a_teacher_that_never_pushes_leaves_the_corrected_execution_identical_to
     cfg = resolve_config("lift", "pastil", assignments=SHORT + ["teacher=hands-off"], rounds=1)
     run = run_experiment("lift", "pastil", cfg, seed=0)
     (r,) = run.rounds
-    assert np.array_equal(r.xi_corr, r.xi_nc) and not r.oracle_force_n.any()
+    assert np.array_equal(r.corr.pose, r.nc.pose) and not r.corr.teacher_force_n.any()
     assert run.config["teacher"] == "hands-off"
     # what the teacher was shown is the round it then corrected
     (view,) = PushUp.seen
-    assert view.index == 0 and np.array_equal(view.xi_nc, r.xi_nc) and np.array_equal(view.xi_ref, r.xi_ref)
+    assert view.index == 0 and np.array_equal(view.xi_nc, r.nc.pose) and np.array_equal(view.xi_ref, r.nc.reference)
 
 
 def test_a_users_teacher_force_is_applied_and_logged_as_the_oracles_is():
     cfg = resolve_config("lift", "pastil", assignments=SHORT + ["teacher=lift-up"], rounds=1)
     (r,) = run_experiment("lift", "pastil", cfg, seed=0).rounds
-    assert np.array_equal(r.oracle_force_n, np.tile([0.0, 0.0, 20.0], (len(r.oracle_force_n), 1)))
+    force = r.corr.teacher_force_n
+    assert np.array_equal(force, np.tile([0.0, 0.0, 20.0], (len(force), 1)))
     # 20 N up against a K_z of at least 50 N/m moves the hand up, at most 20/50 m
-    lift = r.xi_corr[-1, 2] - r.xi_nc[-1, 2]
+    lift = r.corr.pose[-1, 2] - r.nc.pose[-1, 2]
     assert 0.0 < lift <= 20.0 / 50.0
 
 

@@ -150,7 +150,7 @@ def test_profile_reaches_resolve_config_and_is_written_in_the_outputs(monkeypatc
 
     def run_experiment(task, learner, cfg, seed, **_):
         cost = lambda total: SimpleNamespace(cost={"total": total})  # noqa: E731
-        return SimpleNamespace(rounds=[cost(2.0)], final=cost(0.5))
+        return SimpleNamespace(rounds=[SimpleNamespace(nc=cost(2.0))], final=cost(0.5))
 
     monkeypatch.setattr(pastil.config.run_config, "resolve_config", resolve_config)
     monkeypatch.setattr(pastil.run, "run_experiment", run_experiment)

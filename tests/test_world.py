@@ -100,7 +100,7 @@ def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatc
         runs[visuals] = execute_task(task, demo, k, {"mass_kg": 2.5}, task.oracle(0), cfg)
     assert any(name == "contact_start" for name, _ in runs[True].events)
     assert runs[True].events == runs[False].events
-    for name in ("pose", "force_n", "torque_nm"):
+    for name in ("pose", "teacher_force_n", "torque_nm"):
         assert np.array_equal(getattr(runs[True], name), getattr(runs[False], name))
     assert np.array_equal(runs[True].bodies["cube"], runs[False].bodies["cube"])
     with World() as headless, pytest.raises(ValueError, match="without the robot's visual meshes"):

@@ -19,7 +19,7 @@ from pastil import config as cfgmod
 from pastil.dataset import StudyData, check_one_configuration, costs_table, read_run, read_study, read_task
 from pastil.errors import DataFileError
 from pastil.policy import PolicyConfig
-from pastil.records import FinalRecord, RunRecord
+from pastil.records import ExecutionRecord, RunRecord
 from pastil.tasks.base import named_weights
 
 __all__ = ["NotComputable", "Evidence", "event_times"]
@@ -130,7 +130,7 @@ class Evidence:
             self._records[path] = read_run(path)
         return self._records[path]
 
-    def finals(self, task: str, learner: str, variant: str = "default") -> list[tuple[RunRecord, FinalRecord]]:
+    def finals(self, task: str, learner: str, variant: str = "default") -> list[tuple[RunRecord, ExecutionRecord]]:
         """Each run of a cell with its final execution (the policy after the last update)."""
         out = [(r, r.final) for r in self.records(task, learner, variant) if r.final is not None]
         if not out:
@@ -169,6 +169,6 @@ class Evidence:
             raise NotComputable(f"the {name} study's file cannot be read: {exc}") from None
 
 
-def event_times(execution: FinalRecord, name: str) -> np.ndarray:
+def event_times(execution: ExecutionRecord, name: str) -> np.ndarray:
     """Times (s) of the execution's events called ``name`` (``contact_start``, ``contact_end``, ``mass_change``)."""
     return np.array([t for n, t in execution.events if n == name], dtype=float)

@@ -27,7 +27,7 @@ def lift_significance(ev):
 def _references(ev):
     out = []
     for run, final in ev.finals("lift", "ha-pastil"):
-        if "xi_ref" not in final.extras:
+        if final.reference is None:
             raise NotComputable("needs the final reference (final/extras/xi_ref) of the Lift runs")
         out.append((run, final))
     return out
@@ -36,7 +36,7 @@ def _references(ev):
 @claim("lift-z-reference", "5.2.1", "The learned trajectory is the same as the initial trajectory",
        "HA-PASTIL's final Z reference within 1 cm of round 0's at every sample of every seed")
 def lift_z_reference(ev):
-    moved = max(float(np.abs(f.extras["xi_ref"][:, 2] - r.rounds[0].xi_ref[:, 2]).max()) for r, f in _references(ev))
+    moved = max(float(np.abs(f.reference[:, 2] - r.rounds[0].nc.reference[:, 2]).max()) for r, f in _references(ev))
     return moved < 0.01, {"largest Z change of the reference (m)": moved}
 
 
@@ -52,7 +52,7 @@ def lift_z_stiffness(ev):
 @claim("lift-max-deviation", "5.2.1", "The deviance from the planned path, however, never exceeds 8 cm",
        "|executed Z - reference Z| < 0.08 m at every sample of every seed's final execution of HA-PASTIL")
 def lift_max_deviation(ev):
-    dev = max(float(np.abs(f.xi[:, 2] - f.extras["xi_ref"][:, 2]).max()) for _, f in _references(ev))
+    dev = max(float(np.abs(f.pose[:, 2] - f.reference[:, 2]).max()) for _, f in _references(ev))
     return dev < 0.08, {"largest Z deviation (m)": dev}
 
 

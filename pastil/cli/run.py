@@ -54,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
         finally:
             progress.close()
     for rnd in record.rounds:
-        print(f"round {rnd.index:3d}  cost {rnd.cost['total']:.4f}")
+        print(f"round {rnd.index:3d}  cost {rnd.nc.cost['total']:.4f}")
     print(f"final      cost {record.final.cost['total']:.4f}")
     for name, ev in record.evaluations.items():
         print(f"{name:<10} cost {ev.cost['total']:.4f}")

@@ -140,7 +140,7 @@ def score_run(job: Job) -> dict:
     except UnstableSimulationError as exc:
         return row | {"round0_cost": np.nan, "final_cost": np.inf, "relative_final_cost": np.inf,
                       "failure": str(exc)}
-    first, final = rec.rounds[0].cost["total"], rec.final.cost["total"]
+    first, final = rec.rounds[0].nc.cost["total"], rec.final.cost["total"]
     return row | {"round0_cost": first, "final_cost": final, "relative_final_cost": final / first, "failure": ""}
 
 

@@ -141,22 +141,18 @@ def read_replay(path: str | Path, execution: str = "nc", round_index: int = 0) -
         if run.final is None:
             raise DataFileError(f"{path}: the run has no final execution")
         n = len(run.rounds)
-        rec, suffix, label = run.final, "", f"final, after {n} round{'' if n == 1 else 's'}"
-        pose, q, reference, force = rec.xi, rec.q, rec.extras["xi_ref"], None
+        rec, label = run.final, f"final, after {n} round{'' if n == 1 else 's'}"
+        ex = rec
     else:
         if not 0 <= round_index < len(run.rounds):
             raise ValueError(f"{path}: no round {round_index} in a run of {len(run.rounds)} rounds")
-        rec, suffix, label = run.rounds[round_index], f"_{execution}", f"round {round_index}, xi_{execution}"
-        pose, q = (rec.xi_nc, rec.q_nc) if execution == "nc" else (rec.xi_corr, rec.q_corr)
-        reference, force = rec.xi_ref, rec.oracle_force_n if execution == "corr" else None
-    if q is None:
+        label = f"round {round_index}, xi_{execution}"
+        ex = getattr(run.rounds[round_index], execution)
+    if ex.q is None:
         raise DataFileError(f"{path}: {label} has no joint positions to replay")
     policy = cfgmod.from_dict(PolicyConfig, run.config.get("policy", {}))
-    # the moving bodies' positions, stored as <body>_xyz<suffix> (docs/dataset.md)
-    tag = f"_xyz{suffix}"
-    bodies = {key.removesuffix(tag): xyz for key, xyz in rec.extras.items() if key.endswith(tag)}
-    return Replay(read_task(path), run.learner, run.seed, label, run.t_s, q, pose[:, :3], reference[:, :3],
-                  rec.stiffness, force, bodies, rec.draws,
+    return Replay(read_task(path), run.learner, run.seed, label, run.t_s, ex.q, ex.pose[:, :3], ex.reference[:, :3],
+                  ex.stiffness, ex.teacher_force_n, ex.bodies, ex.draws,
                   (policy.stiffness_min_n_per_m, policy.stiffness_max_n_per_m),
                   str(run.config.get("robot_model", "bundled")))
 

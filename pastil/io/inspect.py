@@ -10,7 +10,7 @@ from pastil.errors import DataFileError
 from pastil.io.consistency import changed_settings
 from pastil.io.frames import costs_table
 from pastil.io.readers import open_run, read_run
-from pastil.records import FinalRecord
+from pastil.records import ExecutionRecord
 
 
 def summary(path: str | os.PathLike) -> str:
@@ -30,15 +30,15 @@ def summary(path: str | os.PathLike) -> str:
         f"  written      {made}",
         f"  samples      {n} per execution at {rate}, {run.features.shape[1]} features",
         f"  rounds       {len(run.rounds)}; cost of xi_nc per round: "
-        + (" ".join(f"{r.cost['total']:.4g}" for r in run.rounds) or "-"),
+        + (" ".join(f"{r.nc.cost['total']:.4g}" for r in run.rounds) or "-"),
     ]
     if run.final is not None:
         lines.append(f"  final        {_cost_text(run.final.cost)}")
         lines.append(f"  events       {_events_text(run.final.events)} (final execution)")
     for name, rec in run.evaluations.items():
         lines.append(f"  {name:<12} {_cost_text(rec.cost)}")
-    limits = [(r.index, kind, r.extras[f"limits_{kind}"]) for r in run.rounds for kind in ("nc", "corr")
-              if f"limits_{kind}" in r.extras]
+    limits = [(r.index, kind, getattr(r, kind).limits) for r in run.rounds for kind in ("nc", "corr")
+              if getattr(r, kind).limits is not None]
     if limits:
         beyond = [f"{i}{'c' if kind == 'corr' else ''}" for i, kind, lim in limits if lim[0] > 1.0]
         worst = max(lim[0] for _, _, lim in limits)
@@ -55,13 +55,13 @@ def summary_data(path: str | os.PathLike) -> dict[str, Any]:
         written = {k: (f.attrs[k].item() if hasattr(f.attrs[k], "item") else str(f.attrs[k]))
                    for k in ("created_utc", "pastil_version", "git_commit", "schema_version") if k in f.attrs}
 
-    def execution(rec: FinalRecord) -> dict[str, Any]:
+    def execution(rec: ExecutionRecord) -> dict[str, Any]:
         return {"cost": rec.cost, "events": [[name, t] for name, t in rec.events]}
 
     return {"path": str(path), "kind": "run", "task": run.task, "learner": run.learner, "variant": run.variant,
             "seed": run.seed, "profile": run.config.get("profile", "default"),
             "changed_settings": changed_settings(run), "written": written, "samples": int(run.t_s.shape[0]),
-            "rounds": [{"index": r.index, "cost": r.cost} for r in run.rounds],
+            "rounds": [{"index": r.index, "cost": r.nc.cost} for r in run.rounds],
             "final": execution(run.final) if run.final is not None else None,
             "evaluations": {name: execution(rec) for name, rec in run.evaluations.items()}}
 

@@ -13,8 +13,21 @@ import numpy as np
 from pastil import config as cfgmod
 from pastil.errors import DataFileError
 from pastil.io.provenance import open_checked
-from pastil.io.schema import FINAL_JOINTS, KIND, ROUND_ARRAYS, ROUND_JOINTS, SCHEMA_VERSION, round_name
-from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.io.schema import (
+    BODY_SUFFIX,
+    FINAL_ARRAYS,
+    FINAL_JOINTS,
+    FINAL_REFERENCE,
+    KIND,
+    LIMITS,
+    ROUND_ARRAYS,
+    ROUND_JOINTS,
+    ROUND_SUFFIXES,
+    SCHEMA_VERSION,
+    round_name,
+)
+from pastil.learning import Update
+from pastil.records import ExecutionRecord, RoundRecord, RunRecord
 from pastil.tasks import TASKS, Task, make_task
 
 
@@ -127,7 +140,7 @@ def read_round(path: str | os.PathLike, index: int) -> RoundRecord:
         return _read_round(f, index)
 
 
-def read_final(path: str | os.PathLike) -> FinalRecord:
+def read_final(path: str | os.PathLike) -> ExecutionRecord:
     """The final execution of a run: the learned policy executed without the teacher
     (:attr:`~pastil.records.RunRecord.final`).
 
@@ -145,7 +158,7 @@ def read_final(path: str | os.PathLike) -> FinalRecord:
         return _read_final(f["final"])
 
 
-def read_evaluations(path: str | os.PathLike) -> dict[str, FinalRecord]:
+def read_evaluations(path: str | os.PathLike) -> dict[str, ExecutionRecord]:
     """The further named evaluations of a run's final policy (:attr:`~pastil.records.RunRecord.evaluations`), e.g.
     ``constant_50`` and ``constant_1500``, the learned trajectory at a constant stiffness of 50 and 1500 N/m;
     empty when the run made none.
@@ -202,13 +215,37 @@ def _read_arrays(g: h5py.Group) -> dict[str, np.ndarray]:
 
 def _read_round(f: h5py.File, index: int) -> RoundRecord:
     g = f[round_name(index)]
-    arrays = {field: g[ds][()] for ds, (field, _) in ROUND_ARRAYS.items()}
+    parts: dict[str, dict] = {"nc": {}, "corr": {}, "update": {}, "": {}}
+    for ds, (where, _) in ROUND_ARRAYS.items():
+        part, _, field = where.rpartition(".")
+        parts[part][field] = g[ds][()]
+    for ds, where in ROUND_JOINTS.items():
+        part, _, field = where.rpartition(".")
+        parts[part][field] = g[ds][()] if ds in g else None  # none before schema 3
     cost, events, draws, extras = _read_execution(g)
-    return RoundRecord(index=index, cost=cost, events=events, draws=draws, extras=extras, **arrays,
-                       **_read_joints(g, ROUND_JOINTS))
+    nc, corr = ({**parts[part], **_from_extras(extras, suffix), "draws": draws}
+                for part, suffix in ROUND_SUFFIXES.items())
+    shared = {"reference": nc["reference"], "stiffness": nc["stiffness"]}  # stored once, the ξ_nc's
+    return RoundRecord(index=index, nc=ExecutionRecord(**nc, cost=cost, events=events),
+                       corr=ExecutionRecord(**corr, **shared), update=Update(**parts["update"]), **parts[""])
 
 
-def _read_evaluations(f: h5py.File) -> dict[str, FinalRecord]:
+def _from_extras(extras: dict[str, np.ndarray], suffix: str) -> dict[str, Any]:
+    """An execution's bodies and limits from the ``extras`` of a round (``suffix`` ``_nc`` or ``_corr``) or final
+    group (``suffix`` empty)."""
+    bodies, limits = {}, None
+    for key, value in extras.items():
+        if not key.endswith(suffix):
+            continue
+        base = key[: len(key) - len(suffix)]
+        if base == LIMITS:
+            limits = value
+        elif base.endswith(BODY_SUFFIX):
+            bodies[base[: -len(BODY_SUFFIX)]] = value
+    return {"bodies": bodies, "limits": limits}
+
+
+def _read_evaluations(f: h5py.File) -> dict[str, ExecutionRecord]:
     return {name: _read_final(g) for name, g in f.get("evaluations", {}).items()}
 
 
@@ -228,11 +265,10 @@ def read_cost(g: h5py.Group) -> dict[str, float]:
     return cost
 
 
-def _read_final(g: h5py.Group) -> FinalRecord:
+def _read_final(g: h5py.Group) -> ExecutionRecord:
     cost, events, draws, extras = _read_execution(g)
-    return FinalRecord(xi=g["xi"][()], stiffness=g["stiffness"][()], cost=cost, events=events, draws=draws,
-                       extras=extras, **_read_joints(g, FINAL_JOINTS))
-
-
-def _read_joints(g: h5py.Group, names: tuple[str, ...]) -> dict[str, np.ndarray | None]:
-    return {name: g[name][()] if name in g else None for name in names}
+    arrays = {field: g[ds][()] for ds, (field, _) in FINAL_ARRAYS.items()}
+    joints = {field: g[ds][()] if ds in g else None for ds, field in FINAL_JOINTS.items()}
+    # an evaluation's body named xi_ref would be xi_ref_xyz: the reference is no body
+    return ExecutionRecord(**arrays, **joints, **_from_extras(extras, ""), reference=extras.get(FINAL_REFERENCE),
+                           cost=cost, events=events, draws=draws)

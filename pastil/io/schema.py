@@ -27,33 +27,45 @@ POSE_UNITS = "m, m, m, rad, rad, rad"
 JOINT_UNITS = "rad, rad, rad, rad, rad, rad, rad, m, m"
 
 
-# dataset name in a round group -> (RoundRecord field, units)
+# dataset name in a round group -> (where it lies in a RoundRecord, units): ``part.field`` of its executions (``nc``,
+# ``corr``) or its ``update``, or a field of the round. The reference and the stiffness are stored once, the ξ_nc's:
+# a round's two executions share them (and its draws).
 ROUND_ARRAYS = {
-    "xi_ref": ("xi_ref", POSE_UNITS),
-    "xi_nc": ("xi_nc", POSE_UNITS),
-    "xi_corr": ("xi_corr", POSE_UNITS),
-    "stiffness": ("stiffness", "N/m"),
-    "dK": ("dK", "N/m"),
-    "dP": ("dP", POSE_UNITS),
-    "segment": ("segment", "code"),
-    "prev_segment": ("prev_segment", "code"),
-    "dw_k": ("dw_k", "N/m"),
-    "dw_p": ("dw_p", "m or rad"),
+    "xi_ref": ("nc.reference", POSE_UNITS),
+    "xi_nc": ("nc.pose", POSE_UNITS),
+    "xi_corr": ("corr.pose", POSE_UNITS),
+    "stiffness": ("nc.stiffness", "N/m"),
+    "dK": ("update.dK", "N/m"),
+    "dP": ("update.dP", POSE_UNITS),
+    "segment": ("update.segment", "code"),
+    "prev_segment": ("update.prev_segment", "code"),
+    "dw_k": ("update.dw_k", "N/m"),
+    "dw_p": ("update.dw_p", "m or rad"),
     "w_k": ("w_k", "N/m"),
     "w_p": ("w_p", "m or rad"),
-    "oracle_force": ("oracle_force_n", "N"),
+    "oracle_force": ("corr.teacher_force_n", "N"),  # whoever the teacher is (the name is older than the teachers)
 }
 
 
-FINAL_ARRAYS = {"xi": ("xi", POSE_UNITS), "stiffness": ("stiffness", "N/m")}
+# dataset name in a final or evaluation group -> (ExecutionRecord field, units)
+FINAL_ARRAYS = {"xi": ("pose", POSE_UNITS), "stiffness": ("stiffness", "N/m")}
 
 
-# The joint positions of a round's and of a final group's executions (same dataset name as field); a record read
-# from an older file has None, and a record built without them (a synthetic one) is written without them.
-ROUND_JOINTS = ("q_nc", "q_corr")
+# The joint positions of a round's and of a final group's executions: dataset name -> where it lies in the record; a
+# record read from an older file has None, and a record built without them (a synthetic one) is written without them.
+ROUND_JOINTS = {"q_nc": "nc.q", "q_corr": "corr.q"}
 
 
-FINAL_JOINTS = ("q",)
+FINAL_JOINTS = {"q": "q"}
+
+
+# An execution's ``extras`` subgroup: its moving bodies' positions as ``<body>_xyz<suffix>`` (m), its ``limits<suffix>``
+# and, in a final or evaluation group, its reference as ``xi_ref``; the suffix is ``_nc`` or ``_corr`` in a round
+# group, empty in a final or evaluation group.
+ROUND_SUFFIXES = {"nc": "_nc", "corr": "_corr"}
+BODY_SUFFIX = "_xyz"
+LIMITS = "limits"
+FINAL_REFERENCE = "xi_ref"
 
 
 # Whole-array chunks up to this size: the arrays of a run are read whole, and one chunk compresses best.

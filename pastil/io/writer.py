@@ -6,6 +6,7 @@ produced.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -15,17 +16,21 @@ import numpy as np
 
 from pastil.io.provenance import atomic_h5, stamp
 from pastil.io.schema import (
+    BODY_SUFFIX,
     FINAL_ARRAYS,
     FINAL_JOINTS,
+    FINAL_REFERENCE,
     JOINT_UNITS,
     KIND,
+    LIMITS,
     ROUND_ARRAYS,
     ROUND_JOINTS,
+    ROUND_SUFFIXES,
     SCHEMA_VERSION,
     WHOLE_CHUNK_BYTES,
     round_name,
 )
-from pastil.records import FinalRecord, RoundRecord, RunRecord
+from pastil.records import ExecutionRecord, RunRecord
 
 
 def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False) -> Path:
@@ -72,12 +77,16 @@ def write_run(path: str | os.PathLike, record: RunRecord, *, force: bool = False
         for rnd in record.rounds:
             g = f.create_group(round_name(rnd.index), track_order=True)
             g.attrs["index"] = np.int64(rnd.index)
-            for ds_name, (field, units) in ROUND_ARRAYS.items():
-                ds = _array(g, ds_name, getattr(rnd, field), units)
+            for ds_name, (where, units) in ROUND_ARRAYS.items():
+                ds = _array(g, ds_name, _at(rnd, where), units)
                 if ds_name in ("segment", "prev_segment"):
                     ds.attrs["code_names"] = _str_array(record.segment_names)
             _joints(g, rnd, ROUND_JOINTS)
-            _execution(g, rnd.cost, rnd.events, rnd.draws, rnd.extras)
+            # the round's cost, events and draws are its ξ_nc's
+            extras = {}
+            for part, suffix in ROUND_SUFFIXES.items():
+                extras |= _extras(getattr(rnd, part), suffix)
+            _execution(g, rnd.nc.cost, rnd.nc.events, rnd.nc.draws, extras)
         if record.final is not None:
             _final(f.create_group("final", track_order=True), record.final)
         if record.evaluations:
@@ -126,14 +135,26 @@ def _execution(g: h5py.Group, cost: Mapping[str, float], events, draws: Mapping[
     _arrays(g.create_group("extras", track_order=True), extras)
 
 
-def _joints(g: h5py.Group, rec: RoundRecord | FinalRecord, names: tuple[str, ...]) -> None:
-    for name in names:
-        if getattr(rec, name) is not None:
-            _array(g, name, getattr(rec, name), JOINT_UNITS)
+def _at(record, where: str):
+    """The value at ``where`` (``"nc.pose"``, ``"w_k"``: :data:`pastil.io.schema.ROUND_ARRAYS`) in ``record``."""
+    return functools.reduce(getattr, where.split("."), record)
 
 
-def _final(g: h5py.Group, rec: FinalRecord) -> None:
+def _joints(g: h5py.Group, rec, names: Mapping[str, str]) -> None:
+    for name, where in names.items():
+        if _at(rec, where) is not None:
+            _array(g, name, _at(rec, where), JOINT_UNITS)
+
+
+def _extras(ex: ExecutionRecord, suffix: str) -> dict[str, np.ndarray]:
+    """An execution's moving bodies and limits as the ``extras`` of :mod:`pastil.io.schema` name them."""
+    extras = {f"{name}{BODY_SUFFIX}{suffix}": xyz for name, xyz in ex.bodies.items()}
+    return extras | ({} if ex.limits is None else {f"{LIMITS}{suffix}": ex.limits})
+
+
+def _final(g: h5py.Group, rec: ExecutionRecord) -> None:
     for ds_name, (field, units) in FINAL_ARRAYS.items():
         _array(g, ds_name, getattr(rec, field), units)
     _joints(g, rec, FINAL_JOINTS)
-    _execution(g, rec.cost, rec.events, rec.draws, rec.extras)
+    reference = {} if rec.reference is None else {FINAL_REFERENCE: rec.reference}
+    _execution(g, rec.cost, rec.events, rec.draws, _extras(rec, "") | reference)

@@ -36,8 +36,8 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarr
         "xi_nc": nc.pose,
         "xi_corr": corr.pose,
         "difference": corr.pose - nc.pose,
-        "force_n": corr.force_n,
-        "max_joint_speed_ratio": np.float64(corr.max_joint_speed_ratio),
+        "force_n": corr.teacher_force_n,
+        "max_joint_speed_ratio": np.float64(corr.limits[0]),
     }
 
 

@@ -27,7 +27,7 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle =
         "xi_ref": nc.reference,
         "xi_nc": nc.pose,
         "xi_corr": corr.pose,
-        "force_n": corr.force_n,
+        "force_n": corr.teacher_force_n,
         "target_m": target,
         "distance_nc_m": np.linalg.norm(nc.pose[:, :3] - target, axis=1),
         "distance_corr_m": np.linalg.norm(corr.pose[:, :3] - target, axis=1),

@@ -143,7 +143,7 @@ class TeachingSession(RunHooks):
         self._show("saving the rounds so far ...")
         self.save(make_record)
         last = self.saved.rounds[-1]
-        self._say(f"round {last.index} of {self.rounds} learned (cost of its xi_nc {last.cost['total']:.4f}); "
+        self._say(f"round {last.index} of {self.rounds} learned (cost of its xi_nc {last.nc.cost['total']:.4f}); "
                   f"{self.path} holds {len(self.saved.rounds)} rounds, final cost "
                   f"{self.saved.final.cost['total']:.4f}")
 
