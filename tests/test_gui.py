@@ -3,7 +3,6 @@ one (Xvfb), one window for a whole run, aimed at the task, paced, with its drawi
 bit for bit the data of a headless run."""
 
 import contextlib
-import dataclasses
 import shutil
 import subprocess
 import time
@@ -16,9 +15,10 @@ from pastil.cli import main
 from pastil.errors import NoDisplayError, PastilError
 from pastil.gui.viewer import PACE_PERIOD_S, Pacer, Viewer, check_speed
 from pastil.gui.views import AXIS_HALF_M, SOFT_RGB, STIFF_RGB, stiffness_axes
-from pastil.run import resolve_config, run_experiment, run_to_file
+from pastil.run import RunHooks, combine, resolve_config, run_experiment, run_to_file
 from pastil.sim.world import World, display_problem
 from pastil.tasks.lift import LiftTask
+from test_dataset import assert_identical as _assert_identical
 
 
 @pytest.mark.parametrize("display", [None, ":4242"])  # unset, and a display no server answers
@@ -103,7 +103,7 @@ def test_a_bad_speed_is_refused_before_anything_runs(speed, tmp_path):
     with pytest.raises(ValueError, match="speed must be a number >= 0"):
         check_speed(speed)
     with pytest.raises(ValueError, match="speed must be a number >= 0"):
-        run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, gui=True, speed=speed)
+        Viewer(speed)
     assert not any(tmp_path.iterdir())
 
 
@@ -152,25 +152,6 @@ def _never_drawing(window):
     world_module.p.configureDebugVisualizer(world_module.p.COV_ENABLE_RENDERING, 0, physicsClientId=window.client)
 
 
-def _assert_identical(a, b, where="record"):
-    """Every array and value of two records, bit for bit."""
-    if dataclasses.is_dataclass(a):
-        for f in dataclasses.fields(a):
-            _assert_identical(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for key in a:
-            _assert_identical(a[key], b[key], f"{where}[{key!r}]")
-    elif isinstance(a, (tuple, list)):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _assert_identical(x, y, f"{where}[{i}]")
-    elif isinstance(a, np.ndarray):
-        assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes(), where
-    else:
-        assert a == b, where
-
-
 @pytest.mark.gui
 def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the_data_of_a_headless_one(
         display, monkeypatch):
@@ -202,7 +183,7 @@ def test_a_watched_run_is_one_window_aimed_at_the_task_and_gives_bit_for_bit_the
     # command; what is checked here (the physics, the calls made) does not depend on the pixels.
     monkeypatch.setattr(world_module.GuiWindow, "drawing_paused", _never_drawing)
     with Viewer(speed=0) as viewer:
-        watched = run_experiment("lift", "pastil", cfg, seed=0, viewer=viewer)
+        watched = run_experiment("lift", "pastil", cfg, seed=0, hooks=viewer)
         with World() as headless:  # the camera the window's is: the task's view
             expected = headless.camera(*LiftTask.camera_view).view
         np.testing.assert_allclose(viewer.window.view(), expected, atol=1e-5)
@@ -221,13 +202,15 @@ def test_closing_the_window_mid_run_stops_it_in_one_line_and_writes_nothing(disp
     monkeypatch.setattr(world_module.GuiWindow, "__init__", lambda self, init=world_module.GuiWindow.__init__: (
         init(self), windows.append(self))[0])
 
-    def close_at_the_correction(stage, round_index, rounds):
-        if stage == "corr":  # what a person closing the window leaves: a client PyBullet no longer serves
-            world_module.p.disconnect(physicsClientId=windows[0].client)
+    class CloseAtTheCorrection(RunHooks):
+        def on_execution(self, execution):
+            if execution.stage.name == "corr":  # what a person closing the window leaves: a client no longer served
+                world_module.p.disconnect(physicsClientId=windows[0].client)
 
-    with pytest.raises(PastilError, match="the window was closed before the run's end; nothing written to"):
+    with pytest.raises(PastilError, match="the window was closed before the run's end; nothing written to"), \
+            Viewer(speed=0) as viewer:
         run_to_file("lift", "pastil", seed=0, out_dir=tmp_path, rounds=1, assignments=["task.duration_s=0.5"],
-                    gui=True, speed=0, progress=close_at_the_correction)
+                    hooks=combine(viewer, CloseAtTheCorrection()))
     assert windows[0].client is None and not list(tmp_path.glob("*.h5"))
 
 
