@@ -22,10 +22,12 @@ reproduce: $(VENV)/.installed
 	$(BIN)/pastil reproduce
 
 # every test (-m "" lifts setup.cfg's "not slow"), on every core: the users of the small reproduction share one
-# worker, which makes it once (tests/conftest.py)
+# worker, which makes it once (tests/conftest.py); then the display tests in one process (PyBullet's GUI does not
+# start in an xdist worker)
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check . && $(BIN)/lint-imports
-	$(BIN)/python -m pytest -m "" -n auto --dist loadgroup --durations=25
+	$(BIN)/python -m pytest -m "not gui" -n auto --dist loadgroup --durations=25
+	$(BIN)/python -m pytest -m gui --durations=10
 
 # the fast tier for a developer's loop (under 3 minutes on 2 cores): every test not marked slow, as plain pytest
 test-fast: $(VENV)/.installed-test

@@ -36,9 +36,10 @@ def pytest_collection_modifyitems(items):
     """Tiers and workers (setup.cfg's markers): a test of the small reproduction, of the docs or of a display is
     slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
 
-    Under pytest-xdist (``make test``: ``--dist loadgroup``) the tests that share a session's one resource run on
-    one worker: every user of the small reproduction (each worker would otherwise make its own), and the display
-    tests (each Xvfb server listens on a fixed display number).
+    Under pytest-xdist (``make test``: ``--dist loadgroup``) every user of the small reproduction runs on one worker,
+    which makes it once (each worker would otherwise make its own). The display tests do not run under xdist at all
+    (the Makefile runs them after, in one process): PyBullet's ``connect(GUI)`` never returns in an xdist worker,
+    measured here, where the same tests pass in one process in 17 s.
     """
     for item in items:
         uses_reproduction = "reproduction" in getattr(item, "fixturenames", ())
@@ -46,5 +47,3 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.slow)
         if uses_reproduction:
             item.add_marker(pytest.mark.xdist_group("reproduction"))
-        elif item.get_closest_marker("gui"):
-            item.add_marker(pytest.mark.xdist_group("display"))
