@@ -1,6 +1,7 @@
 """Shared fixtures: one small reproduction, made once per test session, for the analysis and the docs."""
 
 import contextlib
+import fcntl
 import io
 import os
 
@@ -15,35 +16,47 @@ limit_blas_threads()
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 #: Rounds of every run of the small reproduction: the quick preset's grid (every task, learner and ablation, two
-#: seeds) with short learning, so every figure and table has its data within a minute on two cores. Two rounds are
-#: the fewest with a learning curve (round 0, round 1, the final execution after two updates).
-SMOKE_ROUNDS = 2
+#: seeds) with short learning, so every figure and table has its data. One round is the fewest with a learning curve
+#: (round 0, then the final execution after one update); measured against two rounds: the same 144 promised files,
+#: the same two claims left undecided (they need later rounds), in 335 s instead of about 470 s on 2 cores.
+SMOKE_ROUNDS = 1
 
 
 @pytest.fixture(scope="session")
 def reproduction(tmp_path_factory):
-    """``pastil reproduce --rounds 2`` in a temporary folder: (folder, what it printed)."""
+    """``pastil reproduce --rounds 1`` in a temporary folder: (folder, what it printed).
+
+    Made once per test session, however many pytest-xdist workers run it: the first worker to need it makes it
+    under a lock in the folder the workers share, the others wait for it and read it. Its users only read it (a test
+    that reruns the reproduction does so on a copy).
+    """
     from pastil.experiments.reproduce import reproduce
 
-    out = tmp_path_factory.mktemp("reproduction")
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
-    return out, printed.getvalue()
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    out, printed_file = shared / "reproduction", shared / "reproduction.printed"
+    with open(shared / "reproduction.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not printed_file.is_file():  # written last: a reproduction that failed is made again, and fails again
+            printed = io.StringIO()
+            with contextlib.redirect_stdout(printed):
+                reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
+            printed_file.write_text(printed.getvalue())
+    return out, printed_file.read_text()
 
 
 def pytest_collection_modifyitems(items):
     """Tiers and workers (setup.cfg's markers): a test of the small reproduction, of the docs or of a display is
     slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
 
-    Under pytest-xdist (``make test``: ``--dist loadgroup``) every user of the small reproduction runs on one worker,
-    which makes it once (each worker would otherwise make its own). The display tests do not run under xdist at all
-    (the Makefile runs them after, in one process): PyBullet's ``connect(GUI)`` never returns in an xdist worker,
-    measured here, where the same tests pass in one process in 17 s.
+    Under pytest-xdist (``make test``: ``--dist loadgroup``) the docs' tests run on one worker, which builds the site
+    once. The display tests do not run under xdist at all (the Makefile runs them after, in one process): PyBullet's
+    ``connect(GUI)`` never returns in an xdist worker, measured here, where the same tests pass in one process in
+    17 s.
     """
     for item in items:
-        uses_reproduction = "reproduction" in getattr(item, "fixturenames", ())
-        if uses_reproduction or item.get_closest_marker("docs") or item.get_closest_marker("gui"):
+        if ("reproduction" in getattr(item, "fixturenames", ()) or item.get_closest_marker("docs")
+                or item.get_closest_marker("gui")):
             item.add_marker(pytest.mark.slow)
-        if uses_reproduction:
-            item.add_marker(pytest.mark.xdist_group("reproduction"))
+        if item.get_closest_marker("docs"):
+            item.add_marker(pytest.mark.xdist_group("docs"))

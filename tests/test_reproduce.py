@@ -6,10 +6,12 @@ import io
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -111,8 +113,9 @@ def test_the_report_names_the_outputs_and_checks_each_claim(reproduction):
     assert (out / "tables" / "scorecard.csv").read_text().count("\n") == len(CLAIMS) + 1
 
 
-def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction):
-    out, _ = reproduction
+def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction, tmp_path):
+    # on a copy, times of modification included: other tests read the reproduction meanwhile
+    out = Path(shutil.copytree(reproduction[0], tmp_path / "reproduction"))
     before = {p: p.read_bytes() for p in expected_files(out)}
     mtimes = {p: p.stat().st_mtime_ns for p in list((out / "runs").glob("*.h5")) + list((out / "studies").glob("*.h5"))}
     printed = io.StringIO()
@@ -191,8 +194,8 @@ def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
-    # the interaction-force study runs for about a minute: interrupt once the short studies are written
-    while len(list((out / "studies").glob("*.h5"))) < 3 and time.monotonic() < deadline:
+    # the interaction-force study runs for about a minute: interrupt once a short study is written
+    while not list((out / "studies").glob("*.h5")) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not (out / "studies" / "interaction-forces.h5").exists(), "the studies ended before the interrupt"
     proc.send_signal(sig)
