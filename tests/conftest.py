@@ -46,22 +46,17 @@ def reproduction(tmp_path_factory):
 
 
 def pytest_collection_modifyitems(items):
-    """Tiers, order and workers (setup.cfg's markers): a test of the small reproduction, of the docs or of a display
-    is slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
+    """Tiers and workers (setup.cfg's markers): a test of the small reproduction, of the docs or of a display is
+    slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
 
-    The docs' tests come first and the other readers of the small reproduction last, so that under pytest-xdist
-    (``make test``: ``--dist loadgroup``) one worker starts making the reproduction at once, the longest job of the
-    session, while the others run everything else, and its readers then spread over every worker. The docs' tests
-    run on one worker, which builds the site once. The display tests do not run under xdist at all (the Makefile
-    runs them after, in one process): PyBullet's ``connect(GUI)`` never returns in an xdist worker, measured here,
-    where the same tests pass in one process in 17 s.
+    Under pytest-xdist (``make test``: ``--dist loadgroup``) the docs' tests run on one worker, which builds the site
+    once. The display tests do not run under xdist at all (the Makefile runs them after, in one process): PyBullet's
+    ``connect(GUI)`` never returns in an xdist worker, measured here, where the same tests pass in one process in
+    17 s.
     """
-    def reads_reproduction(item) -> bool:
-        return "reproduction" in getattr(item, "fixturenames", ())
-
     for item in items:
-        if reads_reproduction(item) or item.get_closest_marker("docs") or item.get_closest_marker("gui"):
+        if ("reproduction" in getattr(item, "fixturenames", ()) or item.get_closest_marker("docs")
+                or item.get_closest_marker("gui")):
             item.add_marker(pytest.mark.slow)
         if item.get_closest_marker("docs"):
             item.add_marker(pytest.mark.xdist_group("docs"))
-    items.sort(key=lambda item: 0 if item.get_closest_marker("docs") else 2 if reads_reproduction(item) else 1)
