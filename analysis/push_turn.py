@@ -49,7 +49,8 @@ def turn_table(paths) -> pd.DataFrame:
             seg, dp, fy = rnd.update.segment[:, _Y], rnd.update.dP[:, _Y], rnd.corr.teacher_force_n[:, _Y]
             cube = rnd.nc.bodies.get("cube")
             fell = np.flatnonzero(cube[:, 2] < 0.15) if cube is not None else np.array([])
-            row = {"file": str(path), "learner": run.learner, "seed": run.seed, "round": rnd.index,
+            # the run's file name, not where it lies: the same runs in another folder give the same table
+            row = {"file": Path(path).name, "learner": run.learner, "seed": run.seed, "round": rnd.index,
                    "profile": run.config.get("profile", "default"),
                    **{f"cost_{k}": v for k, v in rnd.nc.cost.items()},
                    "ref_y_mid_m": float(rnd.nc.reference[mid, _Y].mean()),

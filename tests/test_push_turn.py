@@ -1,11 +1,12 @@
 """The Push-turn analysis takes each round's Y update apart exactly: by segment, and Away by the oracle's sign."""
 
 import dataclasses
+import shutil
 
 import numpy as np
 import pytest
 
-from analysis.push_turn import fig_push_turn, turn_table
+from analysis.push_turn import fig_push_turn, turn_table, write_turn_table
 from pastil.dataset import write_run
 from test_dataset import synthetic_run
 
@@ -33,6 +34,11 @@ def test_the_y_update_is_split_by_segment_and_oracle_sign_and_sums_to_the_whole(
         assert table.loc[row.Index, "dP_y Away, oracle braking"] == pytest.approx(braking, abs=1e-12)
         assert table.loc[row.Index, "cost_total"] == r.nc.cost["total"]
     assert [p.suffix for p in fig_push_turn([path], tmp_path)] == [".png", ".pdf"]
+    # the table names the run, not the folder it lies in
+    (tmp_path / "elsewhere").mkdir()
+    moved = shutil.copy2(path, tmp_path / "elsewhere" / "push.h5")
+    here, there = write_turn_table([path], tmp_path / "a")[0], write_turn_table([moved], tmp_path / "b")[0]
+    assert here.read_bytes() == there.read_bytes()
 
 
 def test_runs_of_other_tasks_or_learners_are_left_out(tmp_path):
