@@ -97,40 +97,63 @@ def _checked_dofs(q) -> list[float]:
     return q
 
 
-def display_problem() -> str | None:
-    """Why PyBullet's GUI cannot open here, or None when it can.
+@contextlib.contextmanager
+def _display_held():
+    """The reason PyBullet's GUI cannot open here (None when it can), with the display held open meanwhile.
 
     On Linux its window needs an X display: without one, PyBullet prints "cannot connect to X server" and hangs, so
-    the display is opened (and closed) through Xlib first, which fails at once. macOS and Windows need no X server.
+    the display is opened through Xlib first, which fails at once. It stays open until the block ends: an X server
+    resets when its last client leaves (Xvfb and xvfb-run do), and a PyBullet window opened during that reset is
+    refused, and PyBullet's window thread then calls ``exit()``, which deadlocks the process (seen here about one
+    window in ten under a resetting Xvfb). macOS and Windows need no X server.
     """
     import sys
 
     if sys.platform in ("darwin", "win32"):
-        return None
+        yield None
+        return
     name = os.environ.get("DISPLAY")
     if not name:
-        return "DISPLAY is not set"
+        yield "DISPLAY is not set"
+        return
     import ctypes
     import ctypes.util
 
     try:
         xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
     except OSError:
-        return "libX11 is not installed"
+        yield "libX11 is not installed"
+        return
     xlib.XOpenDisplay.argtypes, xlib.XOpenDisplay.restype = [ctypes.c_char_p], ctypes.c_void_p
     xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
     display = xlib.XOpenDisplay(name.encode())
     if not display:
-        return f"cannot open DISPLAY={name}"
-    xlib.XCloseDisplay(display)
-    return None
+        yield f"cannot open DISPLAY={name}"
+        return
+    try:
+        yield None
+    finally:
+        xlib.XCloseDisplay(display)
 
 
-def require_display(needed_by: str = "--gui", advice: str = "run it under xvfb-run, or without --gui") -> None:
+def display_problem() -> str | None:
+    """Why PyBullet's GUI cannot open here, or None when it can (:func:`_display_held`)."""
+    with _display_held() as problem:
+        return problem
+
+
+def _no_display(problem: str, needed_by: str, advice: str) -> NoDisplayError:
+    return NoDisplayError(f"no display for {needed_by}: {problem} ({advice})")
+
+
+_GUI_ADVICE = "run it under xvfb-run, or without --gui"
+
+
+def require_display(needed_by: str = "--gui", advice: str = _GUI_ADVICE) -> None:
     """Raise :class:`pastil.errors.NoDisplayError` (one line, at once) when the GUI cannot open here, naming what
     ``needed_by`` it and the ``advice``."""
     if problem := display_problem():
-        raise NoDisplayError(f"no display for {needed_by}: {problem} ({advice})")
+        raise _no_display(problem, needed_by, advice)
 
 
 class Camera(NamedTuple):
@@ -168,8 +191,10 @@ class GuiWindow:
     """
 
     def __init__(self):
-        require_display()
-        self.client = p.connect(p.GUI)
+        with _display_held() as problem:  # held until PyBullet's own connection is made
+            if problem:
+                raise _no_display(problem, "--gui", _GUI_ADVICE)
+            self.client = p.connect(p.GUI)
         for flag in (p.COV_ENABLE_GUI, p.COV_ENABLE_MOUSE_PICKING):
             p.configureDebugVisualizer(flag, 0, physicsClientId=self.client)
 
