@@ -188,19 +188,27 @@ def test_a_bad_rounds_value_is_refused_in_one_line_before_any_work(tmp_path, cap
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_an_interrupt_during_the_studies_stops_at_once_keeps_complete_files_and_the_rerun_cleans_up(tmp_path, sig):
+    from pastil.studies import run_study
+
     out = tmp_path / "out"
+    kept = run_study("dmp-increments", out / "studies")  # a complete file from before, which the rerun keeps
+    kept_bytes, kept_mtime = kept.read_bytes(), kept.stat().st_mtime_ns
     # Ctrl-C as on a terminal, even when the test session runs in the background with SIGINT ignored
     proc = subprocess.Popen([sys.executable, "-m", "pastil", "reproduce", "--out", str(out), "--workers", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 120
-    # the interaction-force study runs for about a minute: interrupt once a short study is written
-    while not list((out / "studies").glob("*.h5")) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert not (out / "studies" / "interaction-forces.h5").exists(), "the studies ended before the interrupt"
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=30)  # without stopping its workers the driver would wait for the study
+    try:
+        # the driver names the first study once every study is on the pool; the workers then start theirs (the
+        # interaction forces take about a minute)
+        assert proc.stdout.readline().startswith("study interaction-forces:")
+        time.sleep(5.0)
+        assert proc.poll() is None and not (out / "studies" / "interaction-forces.h5").exists()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)  # without stopping its workers the driver would wait for them
+    finally:
+        proc.kill()
     assert proc.returncode == 130 and err.strip().splitlines()[-1].startswith("pastil: interrupted;")
+    assert kept.read_bytes() == kept_bytes and kept.stat().st_mtime_ns == kept_mtime
     assert not (out / "studies" / "interaction-forces.h5").exists()
     left = sorted((out / "studies").glob(".*.partial-*"))
     for path in (out / "studies").glob("*.h5"):  # what is there is complete
