@@ -23,8 +23,8 @@ from pastil.records import ExecutionRecord
 from pastil.sim import panda
 from pastil.sim.command_link import CommandLink
 from pastil.sim.impedance import ControllerConfig, clamp_torque, impedance_torque, task_model
+from pastil.sim.protocol import RobotState, World
 from pastil.sim.rotations import check_quaternion, orientation_error_one, pose_from_position_quat, quat_from_pose
-from pastil.sim.world import RobotState, World
 
 #: The stiffness bounds of a run, defined once, in :class:`pastil.policy.PolicyConfig` (thesis 4.1).
 STIFFNESS_BOUNDS_N_PER_M = (PolicyConfig.stiffness_min_n_per_m, PolicyConfig.stiffness_max_n_per_m)

@@ -53,6 +53,7 @@ SimulatorError = p.error
 
 from pastil.errors import NoDisplayError
 from pastil.sim import panda
+from pastil.sim.protocol import RobotState
 from pastil.sim.robot_model import robot_model as _robot_model
 from pastil.sim.robot_model import urdf_path
 
@@ -61,32 +62,6 @@ _DOFS = list(panda.MOVABLE_JOINTS)
 _N_DOFS = len(_DOFS)
 _ZEROS9 = [0.0] * _N_DOFS
 _ORIGIN = [0.0, 0.0, 0.0]
-
-
-class RobotState(NamedTuple):
-    """Robot state and model at one instant (arrays, SI units, world frame).
-
-    Attributes
-    ----------
-    q, dq : (7,) joint positions (rad) and velocities (rad/s) of the arm.
-    ee_pos : (3,) position of the control frame (link 11, ``panda_grasptarget``), m.
-    ee_quat : (4,) its orientation, xyzw.
-    ee_twist : (6,) its linear (m/s) and angular (rad/s) velocity, J q̇.
-    jacobian : (6, 7) geometric Jacobian of the control frame, linear rows first.
-    mass_matrix : (7, 7) joint-space inertia M(q), or None if not requested.
-    bias : (7,) gravity + Coriolis/centrifugal torques, inverse dynamics at q̈ = 0, N·m.
-    q9 : (9,) all nine movable DOFs: the arm's joints (rad; ``q`` is a view of them), then the two fingers (m).
-    """
-
-    q: np.ndarray
-    dq: np.ndarray
-    ee_pos: np.ndarray
-    ee_quat: np.ndarray
-    ee_twist: np.ndarray
-    jacobian: np.ndarray
-    mass_matrix: np.ndarray | None
-    bias: np.ndarray
-    q9: np.ndarray
 
 
 def _checked_dofs(q) -> list[float]:
@@ -252,7 +227,8 @@ class GuiWindow:
 
 
 class World:
-    """A PyBullet world with the Panda, a floor and the boxes a task adds.
+    """A PyBullet world with the Panda, a floor and the boxes a task adds: the reference engine of the
+    :class:`pastil.sim.protocol.World` protocol, and the GUI's, the replays' and the camera's.
 
     Parameters
     ----------

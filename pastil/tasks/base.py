@@ -15,6 +15,7 @@ from pastil.errors import ConfigError
 from pastil.policy import PolicyConfig
 from pastil.policy.demonstrations import circle_arc
 from pastil.sim import panda
+from pastil.sim.protocol import World
 from pastil.sim.rotations import quat_from_rotvec, quat_multiply
 
 #: A correction force on the end effector: (t_s, position_m (3,), velocity_m_per_s (3,)) -> force_n (3,).
@@ -44,7 +45,7 @@ DEFAULT_CAMERA_VIEW: CameraView = ((0.5, 0.0, 0.4), 1.3, 60.0, -30.0)
 REST_Q = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
 
 
-def place_end_effector(world, position_m, quat_xyzw) -> np.ndarray:
+def place_end_effector(world: World, position_m, quat_xyzw) -> np.ndarray:
     """Put the arm, at rest, in the joint configuration whose end effector is at the given pose; return it."""
     q = world.inverse_kinematics(np.asarray(position_m, float), np.asarray(quat_xyzw, float), np.asarray(REST_Q))
     world.reset_arm(q)
@@ -67,10 +68,10 @@ class Scene:
     """
 
     bodies: dict[str, int]
-    watchers: list[Callable[[int, float, Any, list], None]] = field(default_factory=list)
+    watchers: list[Callable[[int, float, World, list], None]] = field(default_factory=list)
     events: list[tuple[str, float]] = field(default_factory=list)
 
-    def on_step(self, k: int, t_s: float, world) -> None:
+    def on_step(self, k: int, t_s: float, world: World) -> None:
         """What :func:`pastil.episode.execute` calls after control step ``k``."""
         for watch in self.watchers:
             watch(k, t_s, world, self.events)
@@ -84,7 +85,7 @@ class ContactWatcher:
         self.every_steps = every_steps
         self.touching = False
 
-    def __call__(self, k: int, t_s: float, world, events: list) -> None:
+    def __call__(self, k: int, t_s: float, world: World, events: list) -> None:
         if k % self.every_steps:
             return
         touching = world.in_contact(world.robot, self.body)
@@ -96,13 +97,13 @@ class ContactWatcher:
 class MassChange:
     """Sets a body's mass once, at the first step where ``condition(t_s, world)`` holds (``mass_change``)."""
 
-    def __init__(self, body: int, mass_kg: float, condition: Callable[[float, Any], bool]):
+    def __init__(self, body: int, mass_kg: float, condition: Callable[[float, World], bool]):
         self.body = body
         self.mass_kg = mass_kg
         self.condition = condition
         self.done = False
 
-    def __call__(self, k: int, t_s: float, world, events: list) -> None:
+    def __call__(self, k: int, t_s: float, world: World, events: list) -> None:
         if not self.done and self.condition(t_s, world):
             world.set_mass(self.body, self.mass_kg)
             events.append(("mass_change", t_s))
@@ -132,7 +133,7 @@ class Task(Protocol):
     def draw(self, rng: np.random.Generator) -> dict[str, float]:
         """The random quantities of one round (drawn once, used by both executions of the round)."""
 
-    def build(self, world, draws: dict[str, float]) -> Scene:
+    def build(self, world: World, draws: dict[str, float]) -> Scene:
         """Add the task's bodies to a fresh world and put the arm at its start configuration."""
 
     def oracle(self, round_index: int) -> Oracle:
