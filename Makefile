@@ -15,7 +15,7 @@ $(VENV)/.installed: $(BIN)/python setup.cfg pyproject.toml constraints.txt
 	touch $@
 
 $(VENV)/.installed-test: $(VENV)/.installed
-	$(BIN)/pip install -q -c constraints.txt -e '.[test,cluster,docs]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,cluster,docs,mujoco]'
 	touch $@
 
 reproduce: $(VENV)/.installed
