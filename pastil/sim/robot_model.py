@@ -171,6 +171,16 @@ def urdf_path(name: str, *, visuals: bool = True) -> str:
     return _write_urdf(bundled, tuple(sorted(model.inertials.items())), visuals)
 
 
+def urdf_text(name: str, *, visuals: bool = True) -> str:
+    """The URDF of the model ``name`` as text, with absolute mesh paths: what :func:`urdf_path` writes to a file
+    (the bundled file's content when nothing is replaced), for an engine that reads it from memory
+    (:class:`pastil.sim.mujoco_world.MujocoWorld`)."""
+    model = robot_model(name)
+    import pybullet_data
+
+    return _generated_urdf_text(os.path.join(pybullet_data.getDataPath(), BUNDLED_URDF), model.inertials, visuals)
+
+
 @functools.cache
 def _write_urdf(bundled: str, inertials: tuple[tuple[str, LinkInertial], ...], visuals: bool) -> str:
     """Write (once per process) the bundled URDF with ``inertials`` replaced, its visuals kept or dropped, and mesh

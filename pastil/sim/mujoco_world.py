@@ -1,0 +1,288 @@
+"""A second engine behind the :class:`pastil.sim.protocol.World` protocol: the same Panda in MuJoCo.
+
+The robot is the same URDF as PyBullet's (pybullet_data's ``franka_panda/panda.urdf``, or a robot model of
+:mod:`pastil.sim.robot_model` with its inertias replaced), read from memory by MuJoCo's own URDF importer
+(:class:`mujoco.MjSpec`), with a ``<mujoco><compiler>`` element added so that it compiles to what PyBullet
+simulates: every link kept as a body (``fusestatic="false"``: the control frame ``panda_grasptarget`` is a body
+of its own, as it is PyBullet's link 11), visual shapes dropped, the mesh paths kept absolute. Then, on the spec:
+
+- the finger's mimic joint, which MuJoCo turns into an equality constraint, is removed: PyBullet ignores it and
+  holds each finger by position control, as here (a position servo of at most ``panda.FINGER_FORCE_N`` each);
+- the arm joints get the robot model's damping and Coulomb friction (``frictionloss``), no armature, nothing else;
+- the robot does not collide with itself (PyBullet's default), but does with the floor, a plane at z = 0;
+- gravity along z and the time step are the world's; the integrator is MuJoCo's semi-implicit Euler, as Bullet's.
+
+The model quantities of the law come from MuJoCo itself: J from ``mj_jacBody`` at the control frame, M from
+``mj_fullM`` (all nine DOFs, the arm block sliced, as the PyBullet world does), the bias g + c from ``qfrc_bias``
+(passive forces, i.e. the joint losses, are not in it: the controller does not compensate them, as in PyBullet and
+the thesis's Gazebo). A step is ``mj_step2`` then ``mj_step1``: the world always holds the position and velocity
+stages of its current state, so :meth:`state` reads them without recomputing, and a step costs one ``mj_step``.
+
+Boxes, contacts with them and attachment are not here yet (:meth:`add_box` and the rest raise
+NotImplementedError): this world runs the free-space physics (docs/reproduction-notes.md, "A second engine:
+MuJoCo", says what differs from PyBullet and why).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from pastil.errors import MissingDependencyError
+from pastil.sim import panda
+from pastil.sim.protocol import RobotState
+from pastil.sim.robot_model import robot_model as _robot_model
+from pastil.sim.robot_model import urdf_text
+from pastil.sim.rotations import orientation_error_one
+
+try:
+    import mujoco
+except ImportError:  # the optional extra: a one-line message where a MuJoCo world is asked for
+    mujoco = None
+
+#: The arm's and the fingers' joint names in the URDF: MuJoCo's qpos and qvel follow the body tree, so these are
+#: DOFs 0-6 and 7-8, the order of PyBullet's nine movable DOFs (:data:`pastil.sim.panda.MOVABLE_JOINTS`).
+ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
+FINGER_JOINT_NAMES = ("panda_finger_joint1", "panda_finger_joint2")
+#: The control frame's body (PyBullet's link :data:`pastil.sim.panda.EE_LINK`).
+EE_BODY = "panda_grasptarget"
+#: Stiffness of each finger's position servo, N/m, critically damped: with the finger's 0.1 kg, a 10 ms time
+#: constant. PyBullet's position control is a velocity constraint with no stiffness to match; both are capped at
+#: ``panda.FINGER_FORCE_N``.
+FINGER_KP_N_PER_M = 1000.0
+#: Collision bits: the robot's geoms (contype 2, conaffinity 1) touch the scene's (contype 1, conaffinity 3) but
+#: not one another.
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
+_SCENE_CONTYPE, _SCENE_CONAFFINITY = 1, 3
+_FINGER_REST_M = 0.02
+#: Damped least squares of :meth:`MujocoWorld.inverse_kinematics`: the damping (m or rad) and the largest step.
+_IK_DAMPING = 1e-2
+_IK_MAX_STEP_RAD = 0.2
+
+
+def _require_mujoco() -> None:
+    if mujoco is None:
+        raise MissingDependencyError("the MuJoCo engine needs the optional mujoco package "
+                                     "(pip install 'pastil[mujoco]', or make test's environment)")
+
+
+def version() -> str:
+    """The MuJoCo library's version, for the record of a run."""
+    _require_mujoco()
+    return mujoco.mj_versionString()
+
+
+def _compilable_urdf(model_name: str) -> str:
+    """The robot model's URDF without visual shapes, with the ``<mujoco><compiler>`` element MuJoCo's importer
+    reads."""
+    text = urdf_text(model_name, visuals=False)
+    root = ET.fromstring(text.split("\n", 1)[1])  # after the XML declaration, which fromstring refuses with text
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(extension, "compiler", fusestatic="false", discardvisual="true", strippath="false")
+    return ET.tostring(root, encoding="unicode")
+
+
+def _spec(model_name: str, gravity: float, dt_s: float):
+    """The MjSpec of the world: the robot of ``model_name``, the floor, the fingers' servos, the options."""
+    model = _robot_model(model_name)
+    spec = mujoco.MjSpec.from_string(_compilable_urdf(model_name))
+    for equality in list(spec.equalities):  # the finger's <mimic>, which PyBullet ignores
+        spec.delete(equality)
+    for name, damping, friction in zip(ARM_JOINT_NAMES, model.joint_damping_nms_per_rad, model.joint_friction_nm):
+        joint = spec.joint(name)
+        # MuJoCo's damping is a polynomial in q̇ (its linear coefficient first): the viscous term alone
+        joint.damping, joint.frictionloss, joint.armature = [float(damping), 0.0, 0.0], float(friction), 0.0
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
+                            contype=_SCENE_CONTYPE, conaffinity=_SCENE_CONAFFINITY)
+    for name in FINGER_JOINT_NAMES:
+        servo = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        servo.set_to_position(kp=FINGER_KP_N_PER_M, dampratio=1.0)
+        servo.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        servo.forcerange = [-panda.FINGER_FORCE_N, panda.FINGER_FORCE_N]
+    spec.option.timestep = dt_s
+    spec.option.gravity = [0.0, 0.0, gravity]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    return spec
+
+
+class MujocoWorld:
+    """A MuJoCo world with the Panda and a floor, following :class:`pastil.sim.protocol.World`.
+
+    Parameters
+    ----------
+    gravity : float
+        Gravity along world z, m/s².
+    dt_s : float
+        Physics and control period, s (1 kHz).
+    robot_model : str
+        The robot's dynamic parameters, a key of :data:`pastil.sim.robot_model.ROBOT_MODELS`; its joint damping and
+        friction act on the simulated plant only (not in ``qfrc_bias``), as in :class:`pastil.sim.world.World`.
+    box_friction : float
+        Friction of the boxes a task adds (kept for the protocol; boxes come with the contacts).
+    """
+
+    def __init__(self, gravity: float = -9.81, dt_s: float = 0.001, robot_model: str = "bundled",
+                 box_friction: float = 0.5):
+        _require_mujoco()
+        self.dt_s = float(dt_s)
+        self.box_friction = float(box_friction)
+        self.model = _spec(robot_model, float(gravity), self.dt_s).compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._arm = np.array([m.joint(name).dofadr[0] for name in ARM_JOINT_NAMES])
+        if not np.array_equal(self._arm, np.arange(7)) or m.nv != 9:
+            raise RuntimeError(f"expected the arm at DOFs 0-6 of 9, got {self._arm.tolist()} of {m.nv}")
+        self.robot = int(m.body("panda_link0").id)
+        self.floor = int(m.geom("floor").bodyid[0])
+        self._ee = int(m.body(EE_BODY).id)
+        self._jac = np.zeros((6, m.nv))  # one C-contiguous buffer: mj_jacBody fills its two halves
+        self._full_m = np.zeros((m.nv, m.nv))
+        self._lower, self._upper = m.jnt_range[:7, 0].copy(), m.jnt_range[:7, 1].copy()
+        self._force = None
+        self._no_torque = np.zeros(3)
+        self.set_gripper(0.04)
+        self.reset_arm(panda.HOME_Q7)
+
+    # -- lifetime -------------------------------------------------------------------------------------------
+    def close(self) -> None:
+        """Nothing to release (the model and data are freed with the object); for the protocol."""
+
+    def __enter__(self) -> "MujocoWorld":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- scene (next: boxes, contacts, attachment) ----------------------------------------------------------
+    def add_box(self, half_extents_m, position_m, mass_kg: float, rgba=(0.8, 0.5, 0.2, 1.0), fixed: bool = False,
+                lateral_friction: float | None = None) -> int:
+        raise NotImplementedError("boxes in the MuJoCo world come with its contacts (issue 25, next step)")
+
+    def set_mass(self, body: int, mass_kg: float) -> None:
+        raise NotImplementedError("boxes in the MuJoCo world come with its contacts (issue 25, next step)")
+
+    def body_position(self, body: int) -> np.ndarray:
+        """Position of a body's frame, (3,) m."""
+        return self.data.xpos[body].copy()
+
+    def attach_to_end_effector(self, body: int) -> int:
+        raise NotImplementedError("attachment in the MuJoCo world comes with its contacts (issue 25, next step)")
+
+    def in_contact(self, body_a: int, body_b: int) -> bool:
+        raise NotImplementedError("contacts in the MuJoCo world are issue 25's next step")
+
+    # -- robot ----------------------------------------------------------------------------------------------
+    def _settle(self) -> None:
+        """Compute the position and velocity stages of the current state (what :meth:`state` reads)."""
+        mujoco.mj_step1(self.model, self.data)
+
+    def set_gripper(self, width_m: float) -> None:
+        """Hold each finger at ``width_m / 2`` by its position servo (width in [0, 0.08] m)."""
+        self.data.ctrl[:] = float(np.clip(width_m, 0.0, 0.08)) / 2.0
+
+    def reset_arm(self, q7) -> None:
+        """Teleport the arm to ``q7`` at rest (fingers at their held width); no physics step is taken."""
+        q7 = np.asarray(q7, dtype=float)
+        if q7.shape != (7,) or not np.all(np.isfinite(q7)):
+            raise ValueError(f"expected 7 finite joint positions, got {q7!r}")
+        self.reset_joints(np.r_[q7, _FINGER_REST_M, _FINGER_REST_M])
+
+    def reset_joints(self, q9) -> None:
+        """Teleport all nine movable DOFs (the arm's joints in rad, then the fingers in m) to ``q9`` at rest."""
+        q9 = np.asarray(q9, dtype=float)
+        if q9.shape != (9,):
+            raise ValueError(f"expected all 9 movable DOFs (arm + fingers), got shape {q9.shape}")
+        self.data.qpos[:] = q9
+        self.data.qvel[:] = 0.0
+        self._settle()
+
+    def _control_frame(self) -> tuple[np.ndarray, list[float]]:
+        """The control frame's Jacobian (6, 9) (the world's buffer) and its orientation (xyzw) now."""
+        mujoco.mj_jacBody(self.model, self.data, self._jac[:3], self._jac[3:], self._ee)
+        w, x, y, z = self.data.xquat[self._ee].tolist()
+        return self._jac, [x, y, z, w]
+
+    def inverse_kinematics(self, pos, quat_xyzw, rest_q7, iterations: int = 200, tol_m: float = 1e-6,
+                           tol_rad: float = 1e-6) -> np.ndarray:
+        """Joint positions (7,) placing the control frame at ``pos``/``quat_xyzw``, from ``rest_q7``.
+
+        Damped least squares on the control frame's Jacobian with a pull toward ``rest_q7`` in its nullspace,
+        Δq = J⁺ e + (I − J⁺ J)(q_rest − q) with J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹ and e the pose error, each step at most
+        ``_IK_MAX_STEP_RAD`` and kept within the joint limits; the pull only in the first half of the iterations,
+        the second half refining without it; the arm's state is restored.
+        ValueError when the pose is not reached within ``tol_m``/``tol_rad`` (out of reach, or a limit in the way).
+        """
+        m, d = self.model, self.data
+        saved_q, saved_dq = d.qpos.copy(), d.qvel.copy()
+        target, quat = [float(x) for x in pos], [float(x) for x in quat_xyzw]
+        rest = np.asarray(rest_q7, dtype=float)
+        q = rest.copy()
+        damping = _IK_DAMPING**2 * np.eye(6)
+        try:
+            for i in range(iterations):
+                d.qpos[:7] = q
+                mujoco.mj_kinematics(m, d)
+                mujoco.mj_comPos(m, d)
+                jac, now = self._control_frame()
+                error = np.r_[np.subtract(target, d.xpos[self._ee]), orientation_error_one(quat, now)]
+                if np.linalg.norm(error[:3]) < tol_m and np.linalg.norm(error[3:]) < tol_rad:
+                    return q
+                j7 = jac[:, :7]
+                pinv = j7.T.dot(np.linalg.inv(j7.dot(j7.T) + damping))
+                dq = pinv.dot(error)
+                if i < iterations // 2:
+                    # The pull toward the rest posture in the task's nullspace picks the redundant arm's solution
+                    # near rest_q7 (as PyBullet's null-space IK does); the damping lets it leak into the task, so
+                    # the second half refines without it, from there.
+                    dq += (np.eye(7) - pinv.dot(j7)).dot(rest - q)
+                q = np.clip(q + dq * min(1.0, _IK_MAX_STEP_RAD / np.abs(dq).max()), self._lower, self._upper)
+            raise ValueError(f"inverse kinematics: pose {target} not reached in {iterations} iterations "
+                             f"(residual {np.linalg.norm(error[:3]):.2g} m, {np.linalg.norm(error[3:]):.2g} rad)")
+        finally:
+            d.qpos[:], d.qvel[:] = saved_q, saved_dq
+            self._settle()
+
+    def state(self, mass_matrix: bool = True) -> RobotState:
+        """Read the robot's state and model: the position and velocity stages the last step or reset left."""
+        m, d = self.model, self.data
+        jac, quat = self._control_frame()
+        jac7 = jac[:, :7].copy()
+        joints = d.qpos.copy()
+        dq = d.qvel[:7].copy()
+        M = None
+        if mass_matrix:
+            mujoco.mj_fullM(m, d, self._full_m)
+            M = self._full_m[:7, :7].copy()
+        return RobotState(joints[:7], dq, d.xpos[self._ee].copy(), np.array(quat), jac7.dot(dq), jac7, M,
+                          d.qfrc_bias[:7].copy(), joints)
+
+    def end_effector_position(self) -> np.ndarray:
+        """The control frame's position, (3,) m, at the current joint positions."""
+        return self.data.xpos[self._ee].copy()
+
+    @property
+    def end_effector_force_n(self) -> np.ndarray | None:
+        """The force of :meth:`apply_end_effector_force`, (3,) N world frame, or None when there is none."""
+        return None if self._force is None else self._force.copy()
+
+    def apply_end_effector_force(self, f_world_n) -> None:
+        """Apply ``f_world_n`` (3,) N at the control frame, world frame, at every step until changed (None clears)."""
+        self._force = None if f_world_n is None else np.array(f_world_n, dtype=float)
+
+    def step(self, tau7) -> None:
+        """Command arm torques ``tau7`` (7,) N·m for one step, apply the end-effector force, advance ``dt_s``.
+
+        Both enter as generalised forces (``qfrc_applied``, rewritten at every step): the torques on the arm's
+        DOFs, the force as Jᵀ F at the control frame's current position (``mj_applyFT``).
+        """
+        m, d = self.model, self.data
+        applied = d.qfrc_applied
+        applied[:7] = tau7
+        applied[7:] = 0.0
+        if self._force is not None:
+            mujoco.mj_applyFT(m, d, self._force, self._no_torque, d.xpos[self._ee], self._ee, applied)
+        mujoco.mj_step2(m, d)
+        self._settle()
