@@ -10,7 +10,8 @@ of its own, as it is PyBullet's link 11), visual shapes dropped, the mesh paths 
   holds each finger by position control, as here (a position servo of at most ``panda.FINGER_FORCE_N`` each);
 - the arm joints get the robot model's damping and Coulomb friction (``frictionloss``), no armature, nothing else;
 - the robot does not collide with itself (PyBullet's default), but does with the floor, a plane at z = 0;
-- gravity along z and the time step are the world's; the integrator is MuJoCo's semi-implicit Euler, as Bullet's.
+- gravity along z and the time step are the world's; the integrator is MuJoCo's semi-implicit Euler, as Bullet's,
+  with the joint damping explicit, as Bullet's (MuJoCo's ``eulerdamp`` off).
 
 The model quantities of the law come from MuJoCo itself: J from ``mj_jacBody`` at the control frame, M from
 ``mj_fullM`` (all nine DOFs, the arm block sliced, as the PyBullet world does), the bias g + c from ``qfrc_bias``
@@ -47,10 +48,13 @@ ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINT_NAMES = ("panda_finger_joint1", "panda_finger_joint2")
 #: The control frame's body (PyBullet's link :data:`pastil.sim.panda.EE_LINK`).
 EE_BODY = "panda_grasptarget"
-#: Stiffness of each finger's position servo, N/m, critically damped: with the finger's 0.1 kg, a 10 ms time
-#: constant. PyBullet's position control is a velocity constraint with no stiffness to match; both are capped at
-#: ``panda.FINGER_FORCE_N``.
-FINGER_KP_N_PER_M = 1000.0
+#: Stiffness of each finger's position servo, N/m, critically damped: with the finger's 0.1 kg, a 3 ms time
+#: constant. PyBullet's position control is a velocity constraint that holds a finger nearly rigidly, with no
+#: stiffness to match; this servo's compliance is the largest difference of the two engines in free space
+#: (measured: 1e3 N/m leaves the arm 1.6e-5 rad from PyBullet's after 0.3 s of motion, 1e4 N/m 1.4e-6 rad), and
+#: 1e4 N/m is as stiff as the explicit servo stays well inside its stability bound at 1 kHz (ω dt = 0.32). Both
+#: engines cap it at ``panda.FINGER_FORCE_N``.
+FINGER_KP_N_PER_M = 1e4
 #: Collision bits: the robot's geoms (contype 2, conaffinity 1) touch the scene's (contype 1, conaffinity 3) but
 #: not one another.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
@@ -105,6 +109,8 @@ def _spec(model_name: str, gravity: float, dt_s: float):
     spec.option.timestep = dt_s
     spec.option.gravity = [0.0, 0.0, gravity]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    # Bullet adds joint damping to the torque explicitly; MuJoCo's Euler integrates it implicitly unless told not to
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
     return spec
 
 
