@@ -2,6 +2,7 @@
 
 import contextlib
 import fcntl
+import importlib.util
 import io
 import os
 
@@ -20,6 +21,17 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 #: (round 0, then the final execution after one update); measured against two rounds: the same 144 promised files,
 #: the same two claims left undecided (they need later rounds), in 335 s instead of about 470 s on 2 cores.
 SMOKE_ROUNDS = 1
+
+
+#: Both engines of :data:`pastil.sim.engines.ENGINES`; MuJoCo's cases skip where the mujoco extra is missing.
+ENGINES = ("pybullet", pytest.param("mujoco", marks=pytest.mark.skipif(
+    importlib.util.find_spec("mujoco") is None, reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")))
+
+
+@pytest.fixture(params=ENGINES)
+def engine(request) -> str:
+    """The name of a physics engine: a test taking it runs on each."""
+    return request.param
 
 
 @pytest.fixture(scope="session")

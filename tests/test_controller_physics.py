@@ -1,4 +1,10 @@
-"""The impedance controller in simulation, against analytic values: F/K deflection, damping, holding, limits."""
+"""The impedance controller in simulation, against analytic values: F/K deflection, damping, holding, limits; on
+both engines (the ``engine`` fixture of conftest.py) wherever the test needs free space only."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -6,16 +12,17 @@ import pytest
 from pastil.episode import ControllerConfig, SafetyMonitor, execute
 from pastil.errors import UnstableSimulationError
 from pastil.sim import panda
+from pastil.sim.engines import world_class
 from pastil.sim.impedance import task_model
-from pastil.sim.world import World
+from pastil.sim.protocol import World
 
 Q_NOM = panda.GRIPPER_DOWN_XYZW
 #: A pose the tasks use: gripper down above the table area.
 TASK_POSITION_M = np.array([0.55, 0.0, 0.35])
 
 
-def task_world() -> tuple[World, np.ndarray]:
-    w = World()
+def task_world(engine: str = "pybullet") -> tuple[World, np.ndarray]:
+    w = world_class(engine)()
     w.reset_arm(w.inverse_kinematics(TASK_POSITION_M, Q_NOM, panda.HOME_Q7))
     s = w.state()
     return w, np.r_[s.ee_pos, 0.0, 0.0, 0.0]
@@ -27,8 +34,8 @@ def hold(x0, steps):
 
 @pytest.mark.parametrize("k_n_per_m", [100.0, 500.0, 1500.0])
 @pytest.mark.parametrize("axis", [0, 1, 2])
-def test_static_deflection_is_force_over_stiffness(k_n_per_m, axis):
-    w, x0 = task_world()
+def test_static_deflection_is_force_over_stiffness(k_n_per_m, axis, engine):
+    w, x0 = task_world(engine)
     force = np.zeros(3)
     force[axis] = 0.02 * k_n_per_m  # 2 cm expected
     with w:
@@ -38,8 +45,8 @@ def test_static_deflection_is_force_over_stiffness(k_n_per_m, axis):
     assert deflection == pytest.approx(force[axis] / k_n_per_m, rel=0.05)
 
 
-def overshoot(damping_ratio: float, **controller) -> float:
-    w, x0 = task_world()
+def overshoot(damping_ratio: float, engine: str, **controller) -> float:
+    w, x0 = task_world(engine)
     target = x0 + np.r_[0.03, 0, 0, 0, 0, 0]
     with w:
         rec = execute(w, hold(target, 1500), np.full((1500, 3), 500.0), q_nominal=Q_NOM,
@@ -49,25 +56,25 @@ def overshoot(damping_ratio: float, **controller) -> float:
     return (x.max() - target[0]) / 0.03
 
 
-def test_step_response_is_critically_damped_and_halved_damping_overshoots():
-    critical = overshoot(1.0)
-    halved = overshoot(0.5)
+def test_step_response_is_critically_damped_and_halved_damping_overshoots(engine):
+    critical = overshoot(1.0, engine)
+    halved = overshoot(0.5, engine)
     # A single mass at ζ = 0.5 would overshoot 16 %; the x-step also excites the rotational modes coupled through
     # Λ, which the factorization design damps too, so the measured overshoot is smaller (about 6.5 %).
     assert critical < 0.05
     assert halved > 0.05 and halved - critical > 0.04
 
 
-def test_holds_the_pose_within_a_millimetre_at_the_lowest_stiffness():
-    w, x0 = task_world()
+def test_holds_the_pose_within_a_millimetre_at_the_lowest_stiffness(engine):
+    w, x0 = task_world(engine)
     with w:
         rec = execute(w, hold(x0, 2000), np.full((2000, 3), 10.0), q_nominal=Q_NOM)
     assert np.linalg.norm(rec.pose[:, :3] - x0[:3], axis=1).max() < 1e-3
     assert np.abs(rec.pose[:, 3:]).max() < 1e-3
 
 
-def test_torques_never_exceed_the_panda_limits_even_when_saturated():
-    w, x0 = task_world()
+def test_torques_never_exceed_the_panda_limits_even_when_saturated(engine):
+    w, x0 = task_world(engine)
     with w:
         rec = execute(w, hold(x0, 600), np.full((600, 3), 1500.0), q_nominal=Q_NOM, log_every=1,
                       force_fn=lambda t, p, v: np.array([0.0, 0.0, -400.0]),
@@ -76,8 +83,8 @@ def test_torques_never_exceed_the_panda_limits_even_when_saturated():
     assert np.all(np.abs(rec.torque_nm) <= panda.TORQUE_LIMITS_NM)
 
 
-def test_a_joint_speed_beyond_the_limits_is_reported_as_unstable():
-    w, x0 = task_world()
+def test_a_joint_speed_beyond_the_limits_is_reported_as_unstable(engine):
+    w, x0 = task_world(engine)
     with w, pytest.raises(UnstableSimulationError, match="speed") as info:
         execute(w, hold(x0, 500), np.full((500, 3), 500.0), q_nominal=Q_NOM,
                 controller=ControllerConfig(max_joint_speed_ratio=1.0),
@@ -114,22 +121,37 @@ def test_the_safety_monitor_names_the_fast_joint_and_refuses_nan():
         monitor.limit_torque(np.r_[np.inf, np.zeros(6)], 0.003)
 
 
-def test_same_commands_give_bit_identical_episodes():
-    records = []
-    for _ in range(2):
-        w, x0 = task_world()
-        ref = hold(x0, 400) + np.linspace(0, 0.05, 400)[:, None] * np.r_[1, 1, -1, 0, 0, 0]
-        with w:
-            records.append(execute(w, ref, np.full((400, 3), 300.0), q_nominal=Q_NOM,
-                                   force_fn=lambda t, p, v: np.array([0.0, 10.0 * np.sin(20 * t), 0.0])))
+def moving_execution(engine: str):
+    """A 0.4 s execution on ``engine``: a reference moving 5 cm along three axes, a sinusoidal force along y."""
+    w, x0 = task_world(engine)
+    ref = hold(x0, 400) + np.linspace(0, 0.05, 400)[:, None] * np.r_[1, 1, -1, 0, 0, 0]
+    with w:
+        return execute(w, ref, np.full((400, 3), 300.0), q_nominal=Q_NOM,
+                       force_fn=lambda t, p, v: np.array([0.0, 10.0 * np.sin(20 * t), 0.0]))
+
+
+def test_same_commands_give_bit_identical_episodes(engine):
+    records = [moving_execution(engine) for _ in range(2)]
     np.testing.assert_array_equal(records[0].pose, records[1].pose)
     np.testing.assert_array_equal(records[0].torque_nm, records[1].torque_nm)
 
 
-def test_refreshing_the_dynamics_every_ten_steps_changes_tracking_by_micrometres():
+def test_one_execution_is_bit_identical_in_two_processes(engine):
+    # Each process builds its engine from nothing (no state shared through a module or a cache); the float64
+    # values are compared as their exact hex strings.
+    code = ("import json, sys; from test_controller_physics import moving_execution; "
+            "r = moving_execution(sys.argv[1]); "
+            "print(json.dumps([[x.hex() for x in a.ravel().tolist()] for a in (r.pose, r.torque_nm, r.q)]))")
+    outputs = [json.loads(subprocess.run([sys.executable, "-c", code, engine], capture_output=True, text=True,
+                                         check=True, cwd=Path(__file__).parent).stdout) for _ in range(2)]
+    assert len(outputs[0][0]) == 40 * 6
+    assert outputs[0] == outputs[1]
+
+
+def test_refreshing_the_dynamics_every_ten_steps_changes_tracking_by_micrometres(engine):
     poses = []
     for every in (1, 10):
-        w, x0 = task_world()
+        w, x0 = task_world(engine)
         s = np.linspace(0.0, 1.0, 2000)[:, None]
         ref = hold(x0, 2000) + np.hstack([0.1 * np.sin(np.pi * s) ** 2, 0.1 * np.sin(2 * np.pi * s),
                                           np.zeros((2000, 4))])
@@ -144,8 +166,8 @@ UNIT = dict(inertia="unit", max_spring_force_n=None)  # the thesis's law (eq. 2.
 
 @pytest.mark.parametrize("k_n_per_m", [100.0, 1000.0])
 @pytest.mark.parametrize("axis", [0, 2])
-def test_unit_inertia_law_deflects_by_lambda_k_inverse_f(k_n_per_m, axis):
-    w, x0 = task_world()
+def test_unit_inertia_law_deflects_by_lambda_k_inverse_f(k_n_per_m, axis, engine):
+    w, x0 = task_world(engine)
     s = w.state()
     inertia = task_model(s.jacobian, s.mass_matrix).inertia
     stiffness = np.r_[np.full(3, k_n_per_m), np.full(3, ControllerConfig.rotational_stiffness_nm_per_rad)]
@@ -161,8 +183,8 @@ def test_unit_inertia_law_deflects_by_lambda_k_inverse_f(k_n_per_m, axis):
     assert abs(deflection[axis] - force[axis] / k_n_per_m) > 0.2 * abs(force[axis] / k_n_per_m)
 
 
-def test_unit_inertia_step_at_its_damping_overshoots_under_5_percent_and_halved_more():
-    critical = overshoot(1.0, **UNIT)
-    halved = overshoot(0.5, **UNIT)
+def test_unit_inertia_step_at_its_damping_overshoots_under_5_percent_and_halved_more(engine):
+    critical = overshoot(1.0, engine, **UNIT)
+    halved = overshoot(0.5, engine, **UNIT)
     assert critical < 0.05
     assert halved > 0.05 and halved - critical > 0.04

@@ -1,16 +1,28 @@
-"""The PyBullet adapter: model calls agree with the simulated dynamics, frames and scene primitives behave."""
+"""The engines' adapters: model calls agree with the simulated dynamics, frames and scene primitives behave; on both
+engines (the ``engine`` fixture of conftest.py) where the MuJoCo world has what the test needs (not yet boxes and
+contacts), and the two engines model the same robot."""
 
 import numpy as np
 import pytest
 
+from pastil.errors import ConfigError
 from pastil.sim import panda
+from pastil.sim.engines import ENGINES, world_class
 from pastil.sim.impedance import task_model
 from pastil.sim.world import World
 
 
 @pytest.fixture
 def world():
+    """A PyBullet world, for what only PyBullet has (its model calls' trap, boxes, contacts, visual meshes)."""
     with World() as w:
+        yield w
+
+
+@pytest.fixture
+def any_world(engine):
+    """A world of each engine."""
+    with world_class(engine)() as w:
         yield w
 
 
@@ -21,7 +33,8 @@ def test_a_seven_dof_mass_matrix_call_is_refused(world):
         world.mass_matrix_of(q9[:7])
 
 
-def test_gravity_is_on_and_the_bias_torque_holds_the_arm(world):
+def test_gravity_is_on_and_the_bias_torque_holds_the_arm(any_world):
+    world = any_world
     s0 = world.state()
     for _ in range(200):
         world.step(world.state().bias)
@@ -31,7 +44,8 @@ def test_gravity_is_on_and_the_bias_torque_holds_the_arm(world):
     assert np.abs(world.state().q - s0.q).max() > 1e-2
 
 
-def test_ee_twist_is_the_velocity_of_the_control_frame(world):
+def test_ee_twist_is_the_velocity_of_the_control_frame(any_world):
+    world = any_world
     world.step(world.state().bias + np.array([3.0, -2.0, 1.0, 2.0, 0.5, -0.5, 0.3]))
     s0 = world.state()
     world.step(s0.bias)
@@ -39,7 +53,8 @@ def test_ee_twist_is_the_velocity_of_the_control_frame(world):
     np.testing.assert_allclose((s1.ee_pos - s0.ee_pos) / world.dt_s, s1.ee_twist[:3], rtol=0.02, atol=1e-4)
 
 
-def test_end_effector_force_is_reapplied_every_step_at_the_control_frame(world):
+def test_end_effector_force_is_reapplied_every_step_at_the_control_frame(any_world):
+    world = any_world
     # From rest under gravity compensation, a constant force F accelerates the frame by Λ⁻¹ F.
     s = world.state()
     force = np.array([0.0, 5.0, -8.0])
@@ -51,7 +66,8 @@ def test_end_effector_force_is_reapplied_every_step_at_the_control_frame(world):
     np.testing.assert_allclose(world.state().ee_twist[:3], expected * n * world.dt_s, rtol=0.03)
 
 
-def test_inverse_kinematics_reaches_the_pose_and_restores_the_state(world):
+def test_inverse_kinematics_reaches_the_pose_and_restores_the_state(any_world):
+    world = any_world
     before = world.state().q
     target = np.array([0.55, 0.1, 0.3])
     q = world.inverse_kinematics(target, panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7)
@@ -78,9 +94,63 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
     assert np.linalg.norm(world.body_velocity(hanging) - world.state().ee_twist[:3]) < 0.05
 
 
-def test_bad_joint_vector_is_refused(world):
+def test_bad_joint_vector_is_refused(any_world):
     with pytest.raises(ValueError, match="7 finite"):
-        world.reset_arm([0.0] * 6)
+        any_world.reset_arm([0.0] * 6)
+
+
+@pytest.mark.parametrize("robot_model", ["bundled", "identified-damped"])
+def test_the_two_engines_model_the_same_robot(robot_model):
+    # The same URDF through two importers: at random configurations the control frame's pose, J, M and the bias
+    # agree to rounding (M to 1e-9: MuJoCo stores each inertia in its principal axes; the pose to 1e-7, PyBullet's
+    # own precision: the norm of its link state's quaternion is 1 ± 4e-8).
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    from pastil.sim.mujoco_world import MujocoWorld
+
+    rng = np.random.default_rng(7)
+    with World(robot_model=robot_model) as bullet, MujocoWorld(robot_model=robot_model) as mj:
+        for _ in range(5):
+            q9 = np.r_[panda.HOME_Q7 + rng.normal(0.0, 0.3, 7), rng.uniform(0.0, 0.04, 2)]
+            bullet.reset_joints(q9)
+            mj.reset_joints(q9)
+            a, b = bullet.state(), mj.state()
+            np.testing.assert_array_equal(b.q9, a.q9)
+            np.testing.assert_allclose(b.ee_pos, a.ee_pos, atol=1e-7)
+            assert abs(abs(np.dot(a.ee_quat, b.ee_quat)) - 1.0) < 1e-7
+            np.testing.assert_allclose(b.jacobian, a.jacobian, atol=1e-12)
+            np.testing.assert_allclose(b.mass_matrix, a.mass_matrix, atol=1e-9)
+            np.testing.assert_allclose(b.bias, a.bias, atol=1e-9)
+
+
+def test_the_two_engines_move_the_bundled_arm_alike_in_free_space():
+    # The same torques for 0.3 s from the same configuration: the arm turns up to 0.14 rad and the two engines stay
+    # within 1e-5 rad (measured 1.4e-6 rad, most of it from MuJoCo's finger servo, a little compliant where
+    # PyBullet's position control holds the fingers nearly rigidly). Not with the identified-damped model: its
+    # Coulomb friction is a different constraint in each engine (docs/reproduction-notes.md, "A second engine").
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    from pastil.sim.mujoco_world import MujocoWorld
+
+    rng = np.random.default_rng(7)
+    q9 = np.r_[panda.HOME_Q7 + rng.normal(0.0, 0.3, 7), 0.02, 0.02]
+    extra = rng.normal(0.0, 2.0, 7)
+    with World() as bullet, MujocoWorld() as mj:
+        for w in (bullet, mj):
+            w.reset_joints(q9)
+        for k in range(300):
+            tau = bullet.state().bias + extra * np.sin(k / 30)
+            bullet.step(tau)
+            mj.step(tau)
+        a, b = bullet.state(), mj.state()
+    assert np.abs(a.q - q9[:7]).max() > 0.1
+    np.testing.assert_allclose(b.q, a.q, atol=1e-5)
+    np.testing.assert_allclose(b.dq, a.dq, atol=1e-4)
+
+
+def test_an_engine_is_chosen_by_name_from_one_table():
+    assert set(ENGINES) == {"pybullet", "mujoco"}
+    assert world_class("pybullet") is World
+    with pytest.raises(ConfigError, match="unknown engine 'bullet'; expected one of: pybullet, mujoco"):
+        world_class("bullet")
 
 
 def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatch):
