@@ -1,4 +1,5 @@
-"""The robot models: identified parameters reach PyBullet, the controller holds on them, joint losses really act."""
+"""The robot models: identified parameters reach PyBullet, the controller holds on them, joint losses really act; the
+simulated physics on both engines (the ``engine`` fixture of conftest.py), the parameters as PyBullet reads them."""
 
 import os
 
@@ -8,6 +9,7 @@ import pytest
 from pastil.episode import execute
 from pastil.sim import panda
 from pastil.sim import robot_model as rm
+from pastil.sim.engines import world_class
 from pastil.sim.world import World, p
 
 Q_NOM = panda.GRIPPER_DOWN_XYZW
@@ -20,8 +22,8 @@ def link_indices(w: World) -> dict[str, int]:
     return {p.getJointInfo(w.robot, j, physicsClientId=w._c)[12].decode(): j for j in range(n)}
 
 
-def task_world(robot_model: str) -> tuple[World, np.ndarray]:
-    w = World(robot_model=robot_model)
+def task_world(robot_model: str, engine: str = "pybullet") -> tuple[World, np.ndarray]:
+    w = world_class(engine)(robot_model=robot_model)
     w.reset_arm(w.inverse_kinematics(TASK_POSITION_M, Q_NOM, panda.HOME_Q7))
     s = w.state()
     return w, np.r_[s.ee_pos, 0.0, 0.0, 0.0]
@@ -31,9 +33,9 @@ def hold(x0, steps):
     return np.tile(x0, (steps, 1))
 
 
-def deflection_over_expected(robot_model: str, axis: int, k_n_per_m: float) -> float:
+def deflection_over_expected(robot_model: str, axis: int, k_n_per_m: float, engine: str = "pybullet") -> float:
     """Static deflection under a force of 0.02 K along ``axis``, divided by F/K (1 for an ideal spring)."""
-    w, x0 = task_world(robot_model)
+    w, x0 = task_world(robot_model, engine)
     force = np.zeros(3)
     force[axis] = 0.02 * k_n_per_m
     with w:
@@ -87,11 +89,11 @@ def test_an_unknown_model_is_refused_with_the_valid_names_on_one_line():
 
 # -- the controller on the identified model ---------------------------------------------------------------------
 @pytest.mark.parametrize("model", ["bundled", "identified"])
-def test_mass_matrix_and_bias_predict_the_simulated_acceleration(model):
-    # M q̈ = τ − (g + c): one step of a random torque from a moving state, forward-Euler in PyBullet; the inertial
-    # frames PyBullet builds from either URDF agree with its model calls.
+def test_mass_matrix_and_bias_predict_the_simulated_acceleration(model, engine):
+    # M q̈ = τ − (g + c): one step of a random torque from a moving state, semi-implicit Euler in both engines; the
+    # inertial frames each engine builds from either URDF agree with its model calls.
     rng = np.random.default_rng(0)
-    with World(robot_model=model) as w:
+    with world_class(engine)(robot_model=model) as w:
         w.step(w.state().bias + rng.normal(0, 0.5, 7))
         s = w.state()
         tau = s.bias + rng.normal(0, 2.0, 7)
@@ -102,12 +104,12 @@ def test_mass_matrix_and_bias_predict_the_simulated_acceleration(model):
 
 @pytest.mark.parametrize("k_n_per_m", [100.0, 1500.0])
 @pytest.mark.parametrize("axis", [0, 1, 2])
-def test_static_deflection_is_force_over_stiffness_on_the_identified_model(k_n_per_m, axis):
-    assert deflection_over_expected("identified", axis, k_n_per_m) == pytest.approx(1.0, rel=0.05)
+def test_static_deflection_is_force_over_stiffness_on_the_identified_model(k_n_per_m, axis, engine):
+    assert deflection_over_expected("identified", axis, k_n_per_m, engine) == pytest.approx(1.0, rel=0.05)
 
 
-def test_the_step_response_is_critically_damped_on_the_identified_model():
-    w, x0 = task_world("identified")
+def test_the_step_response_is_critically_damped_on_the_identified_model(engine):
+    w, x0 = task_world("identified", engine)
     target = x0 + np.r_[0.03, 0, 0, 0, 0, 0]
     with w:
         rec = execute(w, hold(target, 1500), np.full((1500, 3), 500.0), q_nominal=Q_NOM, log_every=1)
@@ -148,10 +150,10 @@ def test_sliding_joints_obey_m_qdd_equals_tau_minus_bias_damping_and_coulomb_fri
 
 
 @pytest.mark.parametrize("fraction, moves", [(0.9, False), (1.1, True)])
-def test_a_joint_sticks_below_its_coulomb_friction_and_slides_above_it(fraction, moves):
+def test_a_joint_sticks_below_its_coulomb_friction_and_slides_above_it(fraction, moves, engine):
     # One joint at a time: pushed together, the joints' inertial coupling can hold one of them still.
     moved = np.zeros(7)
-    with World(robot_model="identified-damped") as w:
+    with world_class(engine)(robot_model="identified-damped") as w:
         for j in range(7):
             w.reset_arm(panda.HOME_Q7)
             push = np.zeros(7)
@@ -165,8 +167,8 @@ def test_a_joint_sticks_below_its_coulomb_friction_and_slides_above_it(fraction,
         assert moved.max() < 1e-4  # 10 % below f: only the constraint solver's creep (measured < 3.1e-5 rad)
 
 
-def test_joint_friction_makes_a_dead_band_for_the_impedance_controller():
+def test_joint_friction_makes_a_dead_band_for_the_impedance_controller(engine):
     # The controller does not compensate the friction, so a small push stays inside it: at K = 500 N/m a 10 N push
     # along x deflects 25 % of F/K on the damped plant (measured), the full F/K without the losses.
-    assert deflection_over_expected("identified-damped", 0, 500.0) < 0.5
-    assert deflection_over_expected("identified", 0, 500.0) == pytest.approx(1.0, rel=0.05)
+    assert deflection_over_expected("identified-damped", 0, 500.0, engine) < 0.5
+    assert deflection_over_expected("identified", 0, 500.0, engine) == pytest.approx(1.0, rel=0.05)

@@ -122,18 +122,19 @@ def test_the_two_engines_model_the_same_robot(robot_model):
             np.testing.assert_allclose(b.bias, a.bias, atol=1e-9)
 
 
-def test_the_two_engines_move_the_bundled_arm_alike_in_free_space():
-    # The same torques for 0.3 s from the same configuration: the arm turns up to 0.14 rad and the two engines stay
-    # within 1e-5 rad (measured 1.4e-6 rad, most of it from MuJoCo's finger servo, a little compliant where
-    # PyBullet's position control holds the fingers nearly rigidly). Not with the identified-damped model: its
-    # Coulomb friction is a different constraint in each engine (docs/reproduction-notes.md, "A second engine").
+@pytest.mark.parametrize("robot_model, moved_rad, atol_rad, atol_rad_s",
+                         [("bundled", 0.1, 1e-6, 1e-5), ("identified-damped", 0.01, 1e-4, 3e-3)])
+def test_the_two_engines_move_the_arm_alike_in_free_space(robot_model, moved_rad, atol_rad, atol_rad_s):
+    # The same torques for 0.3 s from the same configuration: the two engines stay together (measured 3.6e-8 rad
+    # and 1.3e-7 rad/s on the bundled arm, which turns 0.14 rad; 1.7e-5 rad and 3.1e-4 rad/s on the damped one,
+    # which turns 0.02 rad: its Coulomb friction is a constraint that each engine's solver resolves its own way).
     pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
     from pastil.sim.mujoco_world import MujocoWorld
 
     rng = np.random.default_rng(7)
     q9 = np.r_[panda.HOME_Q7 + rng.normal(0.0, 0.3, 7), 0.02, 0.02]
     extra = rng.normal(0.0, 2.0, 7)
-    with World() as bullet, MujocoWorld() as mj:
+    with World(robot_model=robot_model) as bullet, MujocoWorld(robot_model=robot_model) as mj:
         for w in (bullet, mj):
             w.reset_joints(q9)
         for k in range(300):
@@ -141,9 +142,9 @@ def test_the_two_engines_move_the_bundled_arm_alike_in_free_space():
             bullet.step(tau)
             mj.step(tau)
         a, b = bullet.state(), mj.state()
-    assert np.abs(a.q - q9[:7]).max() > 0.1
-    np.testing.assert_allclose(b.q, a.q, atol=1e-5)
-    np.testing.assert_allclose(b.dq, a.dq, atol=1e-4)
+    assert np.abs(a.q - q9[:7]).max() > moved_rad
+    np.testing.assert_allclose(b.q, a.q, atol=atol_rad)
+    np.testing.assert_allclose(b.dq, a.dq, atol=atol_rad_s)
 
 
 def test_an_engine_is_chosen_by_name_from_one_table():
@@ -175,3 +176,12 @@ def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatc
     assert np.array_equal(runs[True].bodies["cube"], runs[False].bodies["cube"])
     with World() as headless, pytest.raises(ValueError, match="without the robot's visual meshes"):
         headless.render([0, 0, 0], 1.0, 0.0, -30.0, 8, 8)
+
+
+def test_the_mujoco_engine_without_its_package_says_how_to_install_it(monkeypatch):
+    import pastil.sim.mujoco_world as mujoco_world
+    from pastil.errors import MissingDependencyError
+
+    monkeypatch.setattr(mujoco_world, "mujoco", None)  # as the module finds it without the extra
+    with pytest.raises(MissingDependencyError, match=r"pip install 'pastil\[mujoco\]'"):
+        world_class("mujoco")()

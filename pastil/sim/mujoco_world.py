@@ -7,8 +7,10 @@ simulates: every link kept as a body (``fusestatic="false"``: the control frame 
 of its own, as it is PyBullet's link 11), visual shapes dropped, the mesh paths kept absolute. Then, on the spec:
 
 - the finger's mimic joint, which MuJoCo turns into an equality constraint, is removed: PyBullet ignores it and
-  holds each finger by position control, as here (a position servo of at most ``panda.FINGER_FORCE_N`` each);
-- the arm joints get the robot model's damping and Coulomb friction (``frictionloss``), no armature, nothing else;
+  holds each finger by position control, a velocity constraint of at most ``panda.FINGER_FORCE_N``; here a hard
+  friction loss of that force holds each finger still, and a position servo returns it to its width;
+- the arm joints get the robot model's damping and Coulomb friction (``frictionloss``, made hard: see
+  :func:`_stick_hard`), no armature, nothing else;
 - the robot does not collide with itself (PyBullet's default), but does with the floor, a plane at z = 0;
 - gravity along z and the time step are the world's; the integrator is MuJoCo's semi-implicit Euler, as Bullet's,
   with the joint damping explicit, as Bullet's (MuJoCo's ``eulerdamp`` off).
@@ -48,12 +50,9 @@ ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINT_NAMES = ("panda_finger_joint1", "panda_finger_joint2")
 #: The control frame's body (PyBullet's link :data:`pastil.sim.panda.EE_LINK`).
 EE_BODY = "panda_grasptarget"
-#: Stiffness of each finger's position servo, N/m, critically damped: with the finger's 0.1 kg, a 3 ms time
-#: constant. PyBullet's position control is a velocity constraint that holds a finger nearly rigidly, with no
-#: stiffness to match; this servo's compliance is the largest difference of the two engines in free space
-#: (measured: 1e3 N/m leaves the arm 1.6e-5 rad from PyBullet's after 0.3 s of motion, 1e4 N/m 1.4e-6 rad), and
-#: 1e4 N/m is as stiff as the explicit servo stays well inside its stability bound at 1 kHz (ω dt = 0.32). Both
-#: engines cap it at ``panda.FINGER_FORCE_N``.
+#: Stiffness of each finger's position servo, N/m, critically damped (a 3 ms time constant with the finger's
+#: 0.1 kg). The finger is held still by a friction loss of ``panda.FINGER_FORCE_N`` (PyBullet's position control is
+#: a velocity constraint of that force); the servo returns it to its width when a larger force moved it.
 FINGER_KP_N_PER_M = 1e4
 #: Collision bits: the robot's geoms (contype 2, conaffinity 1) touch the scene's (contype 1, conaffinity 3) but
 #: not one another.
@@ -87,6 +86,15 @@ def _compilable_urdf(model_name: str) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def _stick_hard(joint, dt_s: float) -> None:
+    """Make the joint's friction loss a hard constraint: MuJoCo's default (solref 0.02 s, solimp 0.9-0.95) lets a
+    joint held 10 % below its Coulomb friction creep 17 mrad in 0.2 s where Bullet's velocity motor creeps 31 µrad;
+    the stiffest time constant MuJoCo allows (two steps) and an impedance of 0.999-0.9999 creep 24 µrad, and slide
+    above the friction as Bullet's does (0.8-5 mrad in 0.2 s at 110 %)."""
+    joint.solref_friction = [2.0 * dt_s, 1.0]
+    joint.solimp_friction = [0.999, 0.9999, 0.001, 0.5, 2.0]
+
+
 def _spec(model_name: str, gravity: float, dt_s: float):
     """The MjSpec of the world: the robot of ``model_name``, the floor, the fingers' servos, the options."""
     model = _robot_model(model_name)
@@ -97,6 +105,12 @@ def _spec(model_name: str, gravity: float, dt_s: float):
         joint = spec.joint(name)
         # MuJoCo's damping is a polynomial in q̇ (its linear coefficient first): the viscous term alone
         joint.damping, joint.frictionloss, joint.armature = [float(damping), 0.0, 0.0], float(friction), 0.0
+    for name in ARM_JOINT_NAMES + FINGER_JOINT_NAMES:
+        _stick_hard(spec.joint(name), dt_s)
+    for name in FINGER_JOINT_NAMES:
+        # PyBullet holds a finger by a velocity constraint of at most FINGER_FORCE_N: here a friction loss of that
+        # force, which holds it still (rigid up to the force, like Bullet's motor), and a servo that brings it back
+        spec.joint(name).frictionloss = panda.FINGER_FORCE_N
     for geom in spec.geoms:
         geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
