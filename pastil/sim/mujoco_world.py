@@ -7,8 +7,9 @@ simulates: every link kept as a body (``fusestatic="false"``: the control frame 
 of its own, as it is PyBullet's link 11), visual shapes dropped, the mesh paths kept absolute. Then, on the spec:
 
 - the finger's mimic joint, which MuJoCo turns into an equality constraint, is removed: PyBullet ignores it and
-  holds each finger by position control, a velocity constraint of at most ``panda.FINGER_FORCE_N``; here a hard
-  friction loss of that force holds each finger still, and a position servo returns it to its width;
+  holds each finger at its width by position control, a velocity constraint of at most ``panda.FINGER_FORCE_N``;
+  here a hard friction loss of that force holds each finger still at its width (``reset_arm`` puts it there) and
+  nothing brings it back once a larger force moved it, which free space never does;
 - the arm joints get the robot model's damping and Coulomb friction (``frictionloss``, made hard: see
   :func:`_stick_hard`), no armature, nothing else;
 - the robot does not collide with itself (PyBullet's default), but does with the floor, a plane at z = 0;
@@ -50,14 +51,11 @@ ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINT_NAMES = ("panda_finger_joint1", "panda_finger_joint2")
 #: The control frame's body (PyBullet's link :data:`pastil.sim.panda.EE_LINK`).
 EE_BODY = "panda_grasptarget"
-#: Stiffness of each finger's position servo, N/m, critically damped (a 3 ms time constant with the finger's
-#: 0.1 kg). The finger is held still by a friction loss of ``panda.FINGER_FORCE_N`` (PyBullet's position control is
-#: a velocity constraint of that force); the servo returns it to its width when a larger force moved it.
-FINGER_KP_N_PER_M = 1e4
 #: Collision bits: the robot's geoms (contype 2, conaffinity 1) touch the scene's (contype 1, conaffinity 3) but
 #: not one another.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _SCENE_CONTYPE, _SCENE_CONAFFINITY = 1, 3
+#: Each finger's opening, m: the 0.04 m gripper width the PyBullet world holds.
 _FINGER_REST_M = 0.02
 #: Damped least squares of :meth:`MujocoWorld.inverse_kinematics`: the damping (m or rad) and the largest step.
 _IK_DAMPING = 1e-2
@@ -96,7 +94,7 @@ def _stick_hard(joint, dt_s: float) -> None:
 
 
 def _spec(model_name: str, gravity: float, dt_s: float):
-    """The MjSpec of the world: the robot of ``model_name``, the floor, the fingers' servos, the options."""
+    """The MjSpec of the world: the robot of ``model_name``, the floor, the options."""
     model = _robot_model(model_name)
     spec = mujoco.MjSpec.from_string(_compilable_urdf(model_name))
     for equality in list(spec.equalities):  # the finger's <mimic>, which PyBullet ignores
@@ -108,18 +106,14 @@ def _spec(model_name: str, gravity: float, dt_s: float):
     for name in ARM_JOINT_NAMES + FINGER_JOINT_NAMES:
         _stick_hard(spec.joint(name), dt_s)
     for name in FINGER_JOINT_NAMES:
-        # PyBullet holds a finger by a velocity constraint of at most FINGER_FORCE_N: here a friction loss of that
-        # force, which holds it still (rigid up to the force, like Bullet's motor), and a servo that brings it back
+        # Bullet's position control holds a finger by a velocity constraint of at most FINGER_FORCE_N; a friction
+        # loss of that force holds it as still (a position servo instead let the fingers swing with the hand, and the
+        # arm's M q̈ = τ − bias missed 0.1 N·m of their coupling)
         spec.joint(name).frictionloss = panda.FINGER_FORCE_N
     for geom in spec.geoms:
         geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
                             contype=_SCENE_CONTYPE, conaffinity=_SCENE_CONAFFINITY)
-    for name in FINGER_JOINT_NAMES:
-        servo = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        servo.set_to_position(kp=FINGER_KP_N_PER_M, dampratio=1.0)
-        servo.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        servo.forcerange = [-panda.FINGER_FORCE_N, panda.FINGER_FORCE_N]
     spec.option.timestep = dt_s
     spec.option.gravity = [0.0, 0.0, gravity]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
@@ -152,9 +146,9 @@ class MujocoWorld:
         self.model = _spec(robot_model, float(gravity), self.dt_s).compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._arm = np.array([m.joint(name).dofadr[0] for name in ARM_JOINT_NAMES])
-        if not np.array_equal(self._arm, np.arange(7)) or m.nv != 9:
-            raise RuntimeError(f"expected the arm at DOFs 0-6 of 9, got {self._arm.tolist()} of {m.nv}")
+        dofs = [int(m.joint(name).dofadr[0]) for name in ARM_JOINT_NAMES + FINGER_JOINT_NAMES]
+        if dofs != list(range(9)) or m.nv != 9:  # the order every array of the protocol assumes
+            raise RuntimeError(f"expected the arm and the fingers at DOFs 0-8 of 9, got {dofs} of {m.nv}")
         self.robot = int(m.body("panda_link0").id)
         self.floor = int(m.geom("floor").bodyid[0])
         self._ee = int(m.body(EE_BODY).id)
@@ -163,7 +157,6 @@ class MujocoWorld:
         self._lower, self._upper = m.jnt_range[:7, 0].copy(), m.jnt_range[:7, 1].copy()
         self._force = None
         self._no_torque = np.zeros(3)
-        self.set_gripper(0.04)
         self.reset_arm(panda.HOME_Q7)
 
     # -- lifetime -------------------------------------------------------------------------------------------
@@ -199,12 +192,8 @@ class MujocoWorld:
         """Compute the position and velocity stages of the current state (what :meth:`state` reads)."""
         mujoco.mj_step1(self.model, self.data)
 
-    def set_gripper(self, width_m: float) -> None:
-        """Hold each finger at ``width_m / 2`` by its position servo (width in [0, 0.08] m)."""
-        self.data.ctrl[:] = float(np.clip(width_m, 0.0, 0.08)) / 2.0
-
     def reset_arm(self, q7) -> None:
-        """Teleport the arm to ``q7`` at rest (fingers at their held width); no physics step is taken."""
+        """Teleport the arm to ``q7`` at rest, the fingers at PyBullet's held width; no physics step is taken."""
         q7 = np.asarray(q7, dtype=float)
         if q7.shape != (7,) or not np.all(np.isfinite(q7)):
             raise ValueError(f"expected 7 finite joint positions, got {q7!r}")
