@@ -2,6 +2,10 @@
 engines (the ``engine`` fixture of conftest.py) where the MuJoCo world has what the test needs (not yet boxes and
 contacts), and the two engines model the same robot."""
 
+import inspect
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -9,6 +13,7 @@ from pastil.errors import ConfigError
 from pastil.sim import panda
 from pastil.sim.engines import ENGINES, world_class
 from pastil.sim.impedance import task_model
+from pastil.sim.protocol import World as World_protocol
 from pastil.sim.world import World
 
 
@@ -94,6 +99,17 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
     assert np.linalg.norm(world.body_velocity(hanging) - world.state().ee_twist[:3]) < 0.05
 
 
+def test_the_mujoco_inverse_kinematics_refuses_a_pose_out_of_reach_and_restores_the_state():
+    # PyBullet's returns its best effort; MuJoCo's own solver says so instead (the Panda reaches about 0.85 m).
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    with world_class("mujoco")() as w:
+        before = w.state()
+        with pytest.raises(ValueError, match=r"pose \[1.5, 0.0, 0.4\] not reached in 200 iterations"):
+            w.inverse_kinematics([1.5, 0.0, 0.4], panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7)
+        np.testing.assert_array_equal(w.state().q9, before.q9)
+        np.testing.assert_array_equal(w.state().jacobian, before.jacobian)
+
+
 def test_bad_joint_vector_is_refused(any_world):
     with pytest.raises(ValueError, match="7 finite"):
         any_world.reset_arm([0.0] * 6)
@@ -145,6 +161,39 @@ def test_the_two_engines_move_the_arm_alike_in_free_space(robot_model, moved_rad
     assert np.abs(a.q - q9[:7]).max() > moved_rad
     np.testing.assert_allclose(b.q, a.q, atol=atol_rad)
     np.testing.assert_allclose(b.dq, a.dq, atol=atol_rad_s)
+
+
+def _protocol_members() -> dict[str, inspect.Signature | None]:
+    """Every member the World protocol declares: a method's signature, or None for a data attribute."""
+    members = {name: None for name in World_protocol.__annotations__}
+    for name, value in vars(World_protocol).items():
+        if callable(value) and (not name.startswith("_") or name in ("__enter__", "__exit__")):
+            members[name] = inspect.signature(value)
+    return members
+
+
+@pytest.mark.parametrize("engine_name", list(ENGINES))
+def test_each_engine_has_every_member_of_the_protocol_with_its_parameters_first(engine_name):
+    if engine_name == "mujoco":
+        pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    cls = world_class(engine_name)
+    members = _protocol_members()
+    assert {"dt_s", "robot", "state", "step", "add_box", "inverse_kinematics"} <= set(members)
+    with cls() as w:
+        for name, signature in members.items():
+            assert hasattr(w, name), f"{cls.__name__} has no {name}"
+            if signature is not None:
+                # an engine may add parameters of its own (with defaults) after the protocol's
+                expected = list(signature.parameters)[1:]
+                got = list(inspect.signature(getattr(w, name)).parameters)
+                assert got[:len(expected)] == expected, (cls.__name__, name, got)
+
+
+def test_choosing_pybullet_does_not_load_mujoco():
+    code = ("import sys; from pastil.sim.engines import world_class; from pastil.episode import execute; "
+            "world_class('pybullet')().close(); assert 'mujoco' not in sys.modules, 'mujoco loaded'")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
 
 
 def test_an_engine_is_chosen_by_name_from_one_table():
