@@ -73,6 +73,25 @@ def test_holds_the_pose_within_a_millimetre_at_the_lowest_stiffness(engine):
     assert np.abs(rec.pose[:, 3:]).max() < 1e-3
 
 
+@pytest.mark.parametrize("force_n, expected_z_m", [(50.0, 0.4 - 50.0 / 1500.0), (297.0, 0.0)])
+def test_the_appendix_c_push_deflects_by_f_over_k_below_the_spring_cap_and_beyond_it_reaches_the_floor(
+        force_n, expected_z_m, engine):
+    # Appendix C's push along -Z (rising over 0.25 s, then held) at the first pose, K = 1500 N/m: 50 N deflects by
+    # F/K; 297 N is beyond the 100 N spring cap, so the arm yields until the floor stops the hand (the control frame
+    # between the fingertips ends 6 mm above it on both engines; the arm's speed on the way down reaches 8-9 times
+    # its rated limit, which is why Appendix C's trials declare only divergence unstable).
+    from pastil.studies.interaction_forces import LIMITS, RISE_S
+
+    w = world_class(engine)()
+    w.reset_arm(w.inverse_kinematics(np.array([0.5, 0.0, 0.4]), Q_NOM, panda.HOME_Q7))
+    x0 = np.r_[w.state().ee_pos, 0.0, 0.0, 0.0]
+    push = np.array([0.0, 0.0, -force_n])
+    with w:
+        rec = execute(w, hold(x0, 2000), np.full((2000, 3), 1500.0), q_nominal=Q_NOM, controller=LIMITS,
+                      force_fn=lambda t, p, v: push * min(t / RISE_S, 1.0))
+    assert rec.pose[-20:, 2].mean() == pytest.approx(expected_z_m, abs=0.01 if force_n > 100.0 else 1e-3)
+
+
 def test_torques_never_exceed_the_panda_limits_even_when_saturated(engine):
     w, x0 = task_world(engine)
     with w:
