@@ -20,7 +20,8 @@ which is eq. 2.4 with the forcing term written as a shift of the attractor, :mat
 
 In shift mode the rollout solves this linear system exactly for an input :math:`u` that is linear between samples
 (first-order hold): the free response from the initial state in closed form plus the forced response by
-``scipy.signal.lfilter``, vectorised over DOFs, so any rate gives samples of the same continuous trajectory.
+a first-order-hold filter (:mod:`pastil.policy.linear_filter`, scipy.signal's ``cont2discrete`` and ``lfilter``
+to the bit), vectorised over DOFs, so any rate gives samples of the same continuous trajectory.
 """
 
 from __future__ import annotations
@@ -29,9 +30,9 @@ import functools
 import warnings
 
 import numpy as np
-from scipy import signal
 
 from pastil.policy.features import check_time_grid
+from pastil.policy.linear_filter import first_order_hold, lfilter
 
 
 def check_trajectory(name: str, xi: np.ndarray, n_steps: int | None = None, n_dofs: int = 6) -> np.ndarray:
@@ -91,7 +92,7 @@ def fit_weights(
 
 @functools.lru_cache(maxsize=16)
 def _foh_filter(omega: float, step_s: float) -> tuple[np.ndarray, np.ndarray]:
-    num, den, _ = signal.cont2discrete(([omega**2], [1.0, 2.0 * omega, omega**2]), step_s, method="foh")
+    num, den = first_order_hold([omega**2], [1.0, 2.0 * omega, omega**2], step_s)
     return np.ravel(num), np.ravel(den)
 
 
@@ -128,7 +129,7 @@ def rollout(
     u0 = attractor[0]
     e0 = y0 - u0
     free = (e0[None, :] + (dy0 + omega * e0)[None, :] * t[:, None]) * np.exp(-omega * t)[:, None]
-    forced = signal.lfilter(b, a, attractor - u0, axis=0)
+    forced = lfilter(b, a, attractor - u0)
     return u0 + free + forced
 
 
@@ -244,5 +245,5 @@ def pydmps_rollout(
     e_prev = e0 - step * np.asarray(dy0, dtype=float)
     # lfilter's state for past outputs e_0, e_{-1} and no past inputs (b has no delays); as lfiltic, over DOFs.
     zi = np.stack([-a[1] * e0 - a[2] * e_prev, -a[2] * e0])
-    e = signal.lfilter(b, a, forcing[1:], axis=0, zi=zi)[0]
+    e = lfilter(b, a, forcing[1:], zi=zi)[0]
     return np.concatenate([np.asarray(y0, dtype=float)[None, :], goal + e], axis=0)

@@ -31,7 +31,6 @@ import warnings
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from pastil.errors import ConfigError
 from pastil.policy import dmp
@@ -197,6 +196,8 @@ def _spline(index: np.ndarray, y: np.ndarray) -> np.ndarray:
     between states 52 ms apart would put an acceleration spike into the feedforward at every one (3.1 m/s² on
     Push's demonstration, against 0.12 m/s² for the spline and for the hybrid's Euler steps at 1 kHz); a Hermite
     cubic with the DMP's own velocities still jumps (0.44 m/s²)."""
+    from scipy.interpolate import CubicSpline  # 0.7 s to import; only this formulation's resampling needs it
+
     return CubicSpline(np.arange(y.shape[0], dtype=float), y, axis=0)(index)
 
 

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy import signal
 
 # the Euler step is the hybrid's (and so is gen_psi, features.pydmps_psi): the releases differ in preparation
 from pastil.policy.dmp import euler_filter
+from pastil.policy.linear_filter import lfilter
 
 
 def backward_differences(y: np.ndarray, dt: float) -> np.ndarray:
@@ -149,5 +149,5 @@ def rollout(forcing: np.ndarray, y0: np.ndarray, goal: np.ndarray, dt: float, al
     b, a = euler_filter(float(dt), float(alpha_z))  # the hybrid's filter: the same Euler step
     e0 = np.asarray(y0, dtype=float) - goal
     zi = np.stack([-(a[1] + a[2]) * e0, -a[2] * e0])
-    e = signal.lfilter(b, a, forcing[1:], axis=0, zi=zi)[0]
+    e = lfilter(b, a, forcing[1:], zi=zi)[0]
     return np.concatenate([np.asarray(y0, dtype=float)[None, :], goal + e], axis=0)
