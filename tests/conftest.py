@@ -36,7 +36,8 @@ def engine(request) -> str:
 
 @pytest.fixture(scope="session")
 def reproduction(tmp_path_factory):
-    """``pastil reproduce --rounds 1`` in a temporary folder: (folder, what it printed).
+    """``pastil reproduce --rounds 1`` in a temporary folder, on a coarser interaction-force study
+    (:data:`SMOKE_FORCES_N`): (folder, what it printed).
 
     Made once per test session, however many pytest-xdist workers run it: the first worker to need it makes it
     under a lock in the folder the workers share, the others wait for it and read it. Its users only read it (a test
@@ -50,11 +51,31 @@ def reproduction(tmp_path_factory):
     with open(shared / "reproduction.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not printed_file.is_file():  # written last: a reproduction that failed is made again, and fails again
+            _coarse_interaction_forces(out / "studies")
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
                 reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
             printed_file.write_text(printed.getvalue())
     return out, printed_file.read_text()
+
+
+#: The interaction-force trials of the small reproduction: 4 forces x 4 stiffnesses at both poses instead of the
+#: study's 10 x 7, with what its claims read (297 N with stiffness in [50, 1500] N/m; trials off the floor at both
+#: poses) and a stiffness above the policy's bound, as the study has. The full study is the reproduction's costliest
+#: (140 trials of 3 s, over a minute of one core); the interrupt tests start it, and tests/test_controller_studies.py
+#: checks its file on a small grid.
+SMOKE_FORCES_N = (1.0, 50.0, 297.0, 500.0)
+SMOKE_STIFFNESS_N_PER_M = (50.0, 500.0, 1500.0, 2000.0)
+
+
+def _coarse_interaction_forces(studies):
+    """The interaction-force study on :data:`SMOKE_FORCES_N` x :data:`SMOKE_STIFFNESS_N_PER_M`, and its figures, in
+    ``studies``: the reproduction keeps a complete study file (as after an interrupted run) and draws the rest."""
+    from analysis.figures import study_figures
+    from pastil.studies import interaction_forces
+
+    path = interaction_forces.run(studies, forces_n=SMOKE_FORCES_N, stiffness_n_per_m=SMOKE_STIFFNESS_N_PER_M)
+    study_figures(path, studies / "figures")
 
 
 def pytest_collection_modifyitems(items):

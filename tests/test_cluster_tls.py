@@ -25,8 +25,9 @@ from pastil.errors import PastilError
 from pastil.experiments.sweep import load_grid, run_sweep
 from test_sweep import assert_same_runs
 
-#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
-pytestmark = pytest.mark.slow
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`; on one xdist worker, so
+#: that the module's sweeps (its fixtures) are made once, not once per worker.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(__name__)]
 
 
 distributed = pytest.importorskip("distributed")

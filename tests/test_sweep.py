@@ -30,8 +30,9 @@ from pastil.experiments.sweep import (
 )
 from pastil.experiments.sweep.executor import open_backend
 
-#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
-pytestmark = pytest.mark.slow
+#: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`; on one xdist worker, so
+#: that the module's sweeps (its fixtures) are made once, not once per worker (the reference sweep was made twice).
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(__name__)]
 
 
 GRID_TOML = """
