@@ -14,6 +14,7 @@ from pastil.sim import panda
 from pastil.sim.engines import ENGINES, world_class
 from pastil.sim.impedance import task_model
 from pastil.sim.protocol import World as World_protocol
+from pastil.sim.rotations import orientation_error_one
 from pastil.sim.world import World
 
 
@@ -100,14 +101,37 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
 
 
 def test_the_mujoco_inverse_kinematics_refuses_a_pose_out_of_reach_and_restores_the_state():
-    # PyBullet's returns its best effort; MuJoCo's own solver says so instead (the Panda reaches about 0.85 m).
+    # PyBullet's solver returns its best effort; MuJoCo's world checks it in its own kinematics and says so instead
+    # (the Panda reaches about 0.85 m)
     pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
     with world_class("mujoco")() as w:
         before = w.state()
-        with pytest.raises(ValueError, match=r"pose \[1.5, 0.0, 0.4\] not reached in 200 iterations"):
+        with pytest.raises(ValueError, match=r"pose \[1.5, 0.0, 0.4\] not reached \(residual 0.\d+ m"):
             w.inverse_kinematics([1.5, 0.0, 0.4], panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7)
         np.testing.assert_array_equal(w.state().q9, before.q9)
         np.testing.assert_array_equal(w.state().jacobian, before.jacobian)
+
+
+@pytest.mark.parametrize("task_name", ["push", "lift", "reuse"])
+def test_both_engines_start_a_task_at_the_same_joint_configuration(task_name):
+    # One solver for both (PyBullet's): the redundant arm's own solvers of the two engines picked starts up to
+    # 0.6 rad apart in the nullspace; the start reached in MuJoCo's kinematics as closely as in PyBullet's
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    from pastil.tasks import make_task
+    from pastil.tasks.base import REST_Q
+
+    task = make_task(task_name)
+    target = np.asarray(getattr(task.config, "start_ee_m", None) or task.demonstration()[1][0, :3], dtype=float)
+    quat = np.asarray(task.nominal_orientation_xyzw)
+    starts = {}
+    for name in ENGINES:
+        with world_class(name)() as w:
+            starts[name] = w.inverse_kinematics(target, quat, np.asarray(REST_Q))
+            w.reset_arm(starts[name])
+            s = w.state()
+            np.testing.assert_allclose(s.ee_pos, target, atol=1e-5)
+            assert np.linalg.norm(orientation_error_one(quat.tolist(), s.ee_quat.tolist())) < 1e-5
+    np.testing.assert_array_equal(starts["mujoco"], starts["pybullet"])
 
 
 def test_bad_joint_vector_is_refused(any_world):

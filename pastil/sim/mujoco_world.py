@@ -29,6 +29,7 @@ MuJoCo", says what differs from PyBullet and why).
 
 from __future__ import annotations
 
+import functools
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -57,9 +58,10 @@ _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _SCENE_CONTYPE, _SCENE_CONAFFINITY = 1, 3
 #: Each finger's opening, m: the 0.04 m gripper width the PyBullet world holds.
 _FINGER_REST_M = 0.02
-#: Damped least squares of :meth:`MujocoWorld.inverse_kinematics`: the damping (m or rad) and the largest step.
-_IK_DAMPING = 1e-2
-_IK_MAX_STEP_RAD = 0.2
+#: How near the pose :meth:`MujocoWorld.inverse_kinematics` must place the control frame (PyBullet's solver stops
+#: within 1e-5 m; at the tasks' poses it lands within 7e-6 m and 2e-6 rad, the same in both engines' kinematics).
+_IK_TOL_M = 1e-4
+_IK_TOL_RAD = 1e-4
 
 
 def _require_mujoco() -> None:
@@ -82,6 +84,16 @@ def _compilable_urdf(model_name: str) -> str:
     extension = ET.SubElement(root, "mujoco")
     ET.SubElement(extension, "compiler", fusestatic="false", discardvisual="true", strippath="false")
     return ET.tostring(root, encoding="unicode")
+
+
+@functools.lru_cache(maxsize=None)
+def _pybullet_solver(robot_model: str):
+    """A headless PyBullet world of ``robot_model``, kept for the process, whose inverse kinematics every MuJoCo
+    world uses (building one takes about 50 ms, a tenth of a Push execution's simulation on MuJoCo). Its solver
+    starts from the rest posture each time and restores the state, so its answer does not depend on earlier calls."""
+    from pastil.sim.world import World  # the reference engine, a core dependency
+
+    return World(robot_model=robot_model)
 
 
 def _stick_hard(joint, dt_s: float) -> None:
@@ -143,6 +155,7 @@ class MujocoWorld:
         _require_mujoco()
         self.dt_s = float(dt_s)
         self.box_friction = float(box_friction)
+        self._robot_model = robot_model
         self.model = _spec(robot_model, float(gravity), self.dt_s).compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -154,7 +167,6 @@ class MujocoWorld:
         self._ee = int(m.body(EE_BODY).id)
         self._jac = np.zeros((6, m.nv))  # one C-contiguous buffer: mj_jacBody fills its two halves
         self._full_m = np.zeros((m.nv, m.nv))
-        self._lower, self._upper = m.jnt_range[:7, 0].copy(), m.jnt_range[:7, 1].copy()
         self._force = None
         self._no_torque = np.zeros(3)
         self.reset_arm(panda.HOME_Q7)
@@ -214,45 +226,34 @@ class MujocoWorld:
         w, x, y, z = self.data.xquat[self._ee].tolist()
         return self._jac, [x, y, z, w]
 
-    def inverse_kinematics(self, pos, quat_xyzw, rest_q7, iterations: int = 200, tol_m: float = 1e-6,
-                           tol_rad: float = 1e-6) -> np.ndarray:
-        """Joint positions (7,) placing the control frame at ``pos``/``quat_xyzw``, from ``rest_q7``.
+    def inverse_kinematics(self, pos, quat_xyzw, rest_q7, tol_m: float = _IK_TOL_M,
+                           tol_rad: float = _IK_TOL_RAD) -> np.ndarray:
+        """Joint positions (7,) placing the control frame at ``pos``/``quat_xyzw``, near ``rest_q7``: PyBullet's.
 
-        Damped least squares on the control frame's Jacobian with a pull toward ``rest_q7`` in its nullspace,
-        Δq = J⁺ e + (I − J⁺ J)(q_rest − q) with J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹ and e the pose error, each step at most
-        ``_IK_MAX_STEP_RAD`` and kept within the joint limits; the pull only in the first half of the iterations,
-        the second half refining without it; the arm's state is restored.
-        ValueError when the pose is not reached within ``tol_m``/``tol_rad`` (out of reach, or a limit in the way).
+        The redundant arm has a family of solutions, and the two engines' own solvers picked different ones (up to
+        0.6 rad apart in the nullspace at the tasks' poses), so a task would start each engine elsewhere. The
+        reference engine's solver (:meth:`pastil.sim.world.World.inverse_kinematics`, in a headless PyBullet world of
+        the same robot model, :func:`_pybullet_solver`) gives both the same start, bit for bit; the solution is
+        checked in MuJoCo's own kinematics, and ValueError raised when the pose is not reached within
+        ``tol_m``/``tol_rad`` (out of reach: PyBullet returns its best effort). The arm's state is left as it was.
         """
+        q = _pybullet_solver(self._robot_model).inverse_kinematics(pos, quat_xyzw, rest_q7)
         m, d = self.model, self.data
-        saved_q, saved_dq = d.qpos.copy(), d.qvel.copy()
-        target, quat = [float(x) for x in pos], [float(x) for x in quat_xyzw]
-        rest = np.asarray(rest_q7, dtype=float)
-        q = rest.copy()
-        damping = _IK_DAMPING**2 * np.eye(6)
+        saved_q = d.qpos.copy()
         try:
-            for i in range(iterations):
-                d.qpos[:7] = q
-                mujoco.mj_kinematics(m, d)
-                mujoco.mj_comPos(m, d)
-                jac, now = self._control_frame()
-                error = np.r_[np.subtract(target, d.xpos[self._ee]), orientation_error_one(quat, now)]
-                if np.linalg.norm(error[:3]) < tol_m and np.linalg.norm(error[3:]) < tol_rad:
-                    return q
-                j7 = jac[:, :7]
-                pinv = j7.T.dot(np.linalg.inv(j7.dot(j7.T) + damping))
-                dq = pinv.dot(error)
-                if i < iterations // 2:
-                    # The pull toward the rest posture in the task's nullspace picks the redundant arm's solution
-                    # near rest_q7 (as PyBullet's null-space IK does); the damping lets it leak into the task, so
-                    # the second half refines without it, from there.
-                    dq += (np.eye(7) - pinv.dot(j7)).dot(rest - q)
-                q = np.clip(q + dq * min(1.0, _IK_MAX_STEP_RAD / np.abs(dq).max()), self._lower, self._upper)
-            raise ValueError(f"inverse kinematics: pose {target} not reached in {iterations} iterations "
-                             f"(residual {np.linalg.norm(error[:3]):.2g} m, {np.linalg.norm(error[3:]):.2g} rad)")
+            d.qpos[:7] = q
+            mujoco.mj_kinematics(m, d)
+            w, x, y, z = d.xquat[self._ee].tolist()
+            now = [x, y, z, w]
+            missed_m = float(np.linalg.norm(np.subtract([float(x) for x in pos], d.xpos[self._ee])))
+            missed_rad = float(np.linalg.norm(orientation_error_one([float(x) for x in quat_xyzw], now)))
         finally:
-            d.qpos[:], d.qvel[:] = saved_q, saved_dq
+            d.qpos[:] = saved_q
             self._settle()
+        if missed_m > tol_m or missed_rad > tol_rad:
+            raise ValueError(f"inverse kinematics: pose {[float(x) for x in pos]} not reached (residual "
+                             f"{missed_m:.2g} m, {missed_rad:.2g} rad)")
+        return q
 
     def state(self, mass_matrix: bool = True) -> RobotState:
         """Read the robot's state and model: the position and velocity stages the last step or reset left."""
