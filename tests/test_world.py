@@ -1,6 +1,6 @@
-"""The engines' adapters: model calls agree with the simulated dynamics, frames and scene primitives behave; on both
-engines (the ``engine`` fixture of conftest.py) where the MuJoCo world has what the test needs (not yet boxes and
-contacts), and the two engines model the same robot."""
+"""The engines' adapters: model calls agree with the simulated dynamics, frames and scene primitives (boxes, masses,
+contacts, friction, attachment) behave; on both engines (the ``engine`` fixture of conftest.py) but where only
+PyBullet has what a test needs, and the two engines model the same robot and start the tasks alike."""
 
 import inspect
 import subprocess
@@ -84,7 +84,8 @@ def test_inverse_kinematics_reaches_the_pose_and_restores_the_state(any_world):
     assert abs(abs(np.dot(s.ee_quat, panda.GRIPPER_DOWN_XYZW)) - 1.0) < 1e-4
 
 
-def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(world):
+def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(any_world):
+    world = any_world
     box = world.add_box([0.03, 0.03, 0.03], [0.8, 0.3, 0.2], 0.5)
     world.set_mass(box, 1.0)
     for _ in range(600):
@@ -96,8 +97,66 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
     world.attach_to_end_effector(hanging)
     for _ in range(300):
         world.step(world.state().bias + np.array([0, 0, 0, -3.0, 0, 0, 0]))
+    before, ee_before = world.body_position(hanging), world.state().ee_pos
+    world.step(world.state().bias + np.array([0, 0, 0, -3.0, 0, 0, 0]))
     np.testing.assert_allclose(world.body_position(hanging) - world.state().ee_pos, [0, 0, -0.05], atol=3e-3)
-    assert np.linalg.norm(world.body_velocity(hanging) - world.state().ee_twist[:3]) < 0.05
+    velocity = (world.body_position(hanging) - before) / world.dt_s
+    assert np.linalg.norm(velocity - (world.state().ee_pos - ee_before) / world.dt_s) < 0.05
+
+
+def _push(world, box, force_n) -> None:
+    """Push a box at its centre for the next step: what the protocol has no call for (the tasks push with the
+    robot), each engine's own."""
+    if isinstance(world, World):
+        from pastil.sim.world import p
+
+        p.applyExternalForce(box, -1, list(force_n), world.body_position(box).tolist(), p.WORLD_FRAME,
+                             physicsClientId=world._c)
+    else:
+        world.data.xfrc_applied[box, :3] = force_n
+
+
+@pytest.mark.parametrize(("on", "friction"), [("table", 0.5 * 0.5), ("floor", 0.5 * 1.0)])
+def test_a_pushed_box_slides_against_the_product_of_the_two_frictions(engine, on, friction):
+    # Bullet multiplies the two bodies' lateral frictions (the boxes' 0.5; the floor's plane.urdf gives 1); the MuJoCo
+    # world sets each contact pair to that product. A 1 kg box pushed at 1.5 mu m g accelerates at 0.5 mu g (measured:
+    # Bullet's friction 1 % above the product, MuJoCo's 1 % below on the floor, where it rocks); held at 0.8 mu m g it
+    # sticks (creeps 20-40 µm in 0.4 s; MuJoCo's on the floor 0.2 mm).
+    with world_class(engine)() as world:
+        top_m = 0.0
+        if on == "table":
+            top_m = 0.4
+            world.add_box((0.3, 0.6, 0.2), (0.7, 0.0, 0.2), 0.0, fixed=True)
+        box = world.add_box((0.05,) * 3, (0.7, -0.4, top_m + 0.05), 1.0)
+        for _ in range(100):
+            world.step(world.state().bias)
+        for share, moved_m in ((0.8, 5e-4), (1.5, None)):
+            y = []
+            for _ in range(400):
+                _push(world, box, [0.0, share * friction * 9.81, 0.0])
+                world.step(world.state().bias)
+                y.append(world.body_position(box)[1])
+            if moved_m is not None:
+                assert y[-1] - y[0] < moved_m
+        t = np.arange(400) * world.dt_s
+        acceleration = np.polyfit(t[200:], y[200:], 2)[0] * 2
+        assert 1.5 * friction - acceleration / 9.81 == pytest.approx(friction, rel=0.02)
+        # MuJoCo's soft contacts rock a box sliding on the floor, 0.5 mm high on average; Bullet's sinks it 10 µm
+        assert world.body_position(box)[2] == pytest.approx(top_m + 0.05, abs=2e-3)
+
+
+def test_changing_a_mass_keeps_the_state(any_world):
+    # MuJoCo's constants derived from the masses are recomputed on a scratch copy of the data (mj_setConst resets
+    # the data it is given to the reference configuration)
+    world = any_world
+    box = world.add_box((0.05,) * 3, (0.6, 0.2, 0.05), 1.0)
+    for _ in range(50):
+        world.step(world.state().bias + 0.5)
+    before, at = world.state(), world.body_position(box)
+    world.set_mass(box, 2.5)
+    np.testing.assert_array_equal(world.state().q9, before.q9)
+    np.testing.assert_array_equal(world.state().dq, before.dq)
+    np.testing.assert_array_equal(world.body_position(box), at)
 
 
 def test_the_mujoco_inverse_kinematics_refuses_a_pose_out_of_reach_and_restores_the_state():

@@ -4,7 +4,8 @@ The robot is the same URDF as PyBullet's (pybullet_data's ``franka_panda/panda.u
 :mod:`pastil.sim.robot_model` with its inertias replaced), read from memory by MuJoCo's own URDF importer
 (:class:`mujoco.MjSpec`), with a ``<mujoco><compiler>`` element added so that it compiles to what PyBullet
 simulates: every link kept as a body (``fusestatic="false"``: the control frame ``panda_grasptarget`` is a body
-of its own, as it is PyBullet's link 11), visual shapes dropped, the mesh paths kept absolute. Then, on the spec:
+of its own, as it is PyBullet's link 11), every collision shape kept (``discardvisual="false"``), the mesh paths
+kept absolute. Then, on the spec:
 
 - the finger's mimic joint, which MuJoCo turns into an equality constraint, is removed: PyBullet ignores it and
   holds each finger at its width by position control, a velocity constraint of at most ``panda.FINGER_FORCE_N``;
@@ -22,15 +23,20 @@ The model quantities of the law come from MuJoCo itself: J from ``mj_jacBody`` a
 the thesis's Gazebo). A step is ``mj_step2`` then ``mj_step1``: the world always holds the position and velocity
 stages of its current state, so :meth:`state` reads them without recomputing, and a step costs one ``mj_step``.
 
-Boxes, contacts with them and attachment are not here yet (:meth:`add_box` and the rest raise
-NotImplementedError): this world runs the free-space physics (docs/reproduction-notes.md, "A second engine:
-MuJoCo", says what differs from PyBullet and why).
+The scene follows the PyBullet world's: a box is a free body (a static one if fixed or massless) whose inertia
+is a uniform box's, a change of mass scales it (as Bullet recomputes it from the shape), and attachment is a weld to
+the control frame at the current relative pose, as stiff as MuJoCo allows. Every contact is an explicit pair with
+Bullet's parameters (:func:`contact_pair`): the product of the two lateral frictions, the fingers' compliance from
+the URDF, condim 3; the robot touches neither itself nor, at its welded base, the static scene. Boxes and welds are
+added to the spec, which is recompiled with the state kept. docs/reproduction-notes.md, "A second engine:
+MuJoCo", says what differs from PyBullet and why.
 """
 
 from __future__ import annotations
 
 import functools
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -52,10 +58,18 @@ ARM_JOINT_NAMES = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINT_NAMES = ("panda_finger_joint1", "panda_finger_joint2")
 #: The control frame's body (PyBullet's link :data:`pastil.sim.panda.EE_LINK`).
 EE_BODY = "panda_grasptarget"
-#: Collision bits: the robot's geoms (contype 2, conaffinity 1) touch the scene's (contype 1, conaffinity 3) but
-#: not one another.
-_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
-_SCENE_CONTYPE, _SCENE_CONAFFINITY = 1, 3
+#: Bullet's lateral friction of a body that names none (every Panda link but the fingers, which name 1.0).
+BULLET_DEFAULT_FRICTION = 0.5
+#: The floor's lateral friction: pybullet_data's ``plane.urdf``, the floor of the PyBullet world.
+FLOOR_FRICTION = 1.0
+#: solref of every rigid contact (all but the fingers'), a time constant of 10 ms critically damped, and the solimp
+#: of every contact, 0.99-0.999: chosen among eight measured settings (docs/reproduction-notes.md, "A second engine:
+#: MuJoCo") as the one nearest Bullet's rigid contacts on all three of: a 2.5 kg cube dropped 0.4 m onto the floor
+#: sinks 10 mm and rebounds 0.5 mm (Bullet 1.7 mm, none; MuJoCo's default 20 ms, 0.9-0.95: 20 mm); a 1 kg box
+#: sliding on the floor at 1.5 times its friction rides 0.5 mm high on average, rocking (Bullet: none; stiffer or
+#: over-damped settings rock more, up to 3.7 mm); its friction is the product within 0.2 %.
+RIGID_CONTACT_SOLREF = (0.01, 1.0)
+CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 #: Each finger's opening, m: the 0.04 m gripper width the PyBullet world holds.
 _FINGER_REST_M = 0.02
 #: How near the pose :meth:`MujocoWorld.inverse_kinematics` must place the control frame (PyBullet's solver stops
@@ -82,7 +96,9 @@ def _compilable_urdf(model_name: str) -> str:
     text = urdf_text(model_name, visuals=False)
     root = ET.fromstring(text.split("\n", 1)[1])  # after the XML declaration, which fromstring refuses with text
     extension = ET.SubElement(root, "mujoco")
-    ET.SubElement(extension, "compiler", fusestatic="false", discardvisual="true", strippath="false")
+    # the visual shapes are gone already; discardvisual would also drop every geom with contype = conaffinity = 0
+    # that no contact pair names yet, which is every geom here (contacts are explicit pairs, added with the boxes)
+    ET.SubElement(extension, "compiler", fusestatic="false", discardvisual="false", strippath="false")
     return ET.tostring(root, encoding="unicode")
 
 
@@ -96,6 +112,61 @@ def _pybullet_solver(robot_model: str):
     return World(robot_model=robot_model)
 
 
+@dataclass(frozen=True)
+class Surface:
+    """What a collision shape brings to a contact, as Bullet reads it from a URDF's ``<contact>`` element.
+
+    Attributes
+    ----------
+    lateral_friction : float
+        Coulomb coefficient; Bullet multiplies the two bodies' at a contact.
+    stiffness_n_per_m, damping_n_s_per_m : float or None
+        A compliant contact (the Panda's fingers: 3e4 N/m and 1e3 N·s/m), or None for Bullet's rigid one.
+    """
+
+    lateral_friction: float = BULLET_DEFAULT_FRICTION
+    stiffness_n_per_m: float | None = None
+    damping_n_s_per_m: float | None = None
+
+
+def link_surfaces(urdf: str) -> dict[str, Surface]:
+    """Each link's :class:`Surface` from the ``<contact>`` elements of a URDF's text (Bullet's defaults where a link
+    has none)."""
+    root = ET.fromstring(urdf.split("\n", 1)[1] if urdf.startswith("<?xml") else urdf)
+    surfaces = {}
+    for link in root.iter("link"):
+        contact = link.find("contact")
+
+        def value(tag, contact=contact):
+            element = None if contact is None else contact.find(tag)
+            return None if element is None else float(element.get("value"))
+
+        friction = value("lateral_friction")
+        surfaces[link.get("name")] = Surface(BULLET_DEFAULT_FRICTION if friction is None else friction,
+                                             value("stiffness"), value("damping"))
+    return surfaces
+
+
+def contact_pair(a: Surface, b: Surface) -> dict:
+    """The MuJoCo contact-pair parameters that give two surfaces Bullet's contact between them.
+
+    Friction: Bullet multiplies the two lateral coefficients, MuJoCo takes the larger of two geoms' (or their
+    priority's), so every contact is an explicit pair with the product; no spinning or rolling friction (Bullet's
+    product of the fingers' 0.1 spinning friction and a box's 0 is 0), so condim 3. A compliant side (Bullet: the
+    springs in series, the dampers summed) becomes MuJoCo's direct stiffness and damping, ``solref = (-k, -b)``,
+    which MuJoCo applies per unit of the contact's effective mass: Bullet's N/m and N·s/m for a 1 kg body, the
+    Push cube's mass before its jump. A rigid contact gets :data:`RIGID_CONTACT_SOLREF`; every contact
+    :data:`CONTACT_SOLIMP`, and no margin (a contact acts, and :meth:`MujocoWorld.in_contact` sees it, once the
+    shapes touch).
+    """
+    stiffness = [x.stiffness_n_per_m for x in (a, b) if x.stiffness_n_per_m is not None]
+    damping = [x.damping_n_s_per_m for x in (a, b) if x.damping_n_s_per_m is not None]
+    friction = a.lateral_friction * b.lateral_friction
+    solref = ([-1.0 / sum(1.0 / k for k in stiffness), -sum(damping)] if stiffness
+              else list(RIGID_CONTACT_SOLREF))
+    return dict(condim=3, friction=[friction, friction, 0.0, 0.0, 0.0], solref=solref, solimp=list(CONTACT_SOLIMP))
+
+
 def _stick_hard(joint, dt_s: float) -> None:
     """Make the joint's friction loss a hard constraint: MuJoCo's default (solref 0.02 s, solimp 0.9-0.95) lets a
     joint held 10 % below its Coulomb friction creep 17 mrad in 0.2 s where Bullet's velocity motor creeps 31 µrad;
@@ -106,7 +177,8 @@ def _stick_hard(joint, dt_s: float) -> None:
 
 
 def _spec(model_name: str, gravity: float, dt_s: float):
-    """The MjSpec of the world: the robot of ``model_name``, the floor, the options."""
+    """The MjSpec of the world: the robot of ``model_name``, the floor, the options; no contact yet (every contact
+    is an explicit pair, :meth:`MujocoWorld._add_pairs`), and the robot's geoms named after their links."""
     model = _robot_model(model_name)
     spec = mujoco.MjSpec.from_string(_compilable_urdf(model_name))
     for equality in list(spec.equalities):  # the finger's <mimic>, which PyBullet ignores
@@ -122,10 +194,12 @@ def _spec(model_name: str, gravity: float, dt_s: float):
         # loss of that force holds it as still (a position servo instead let the fingers swing with the hand, and the
         # arm's M q̈ = τ − bias missed 0.1 N·m of their coupling)
         spec.joint(name).frictionloss = panda.FINGER_FORCE_N
-    for geom in spec.geoms:
-        geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
-                            contype=_SCENE_CONTYPE, conaffinity=_SCENE_CONAFFINITY)
+    for body in spec.bodies:
+        for k, geom in enumerate(body.geoms):
+            # no contact by contype/conaffinity: MuJoCo would take the larger friction of the two geoms
+            geom.name, geom.contype, geom.conaffinity = f"{body.name}/{k}", 0, 0
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], contype=0,
+                            conaffinity=0)
     spec.option.timestep = dt_s
     spec.option.gravity = [0.0, 0.0, gravity]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
@@ -156,20 +230,41 @@ class MujocoWorld:
         self.dt_s = float(dt_s)
         self.box_friction = float(box_friction)
         self._robot_model = robot_model
-        self.model = _spec(robot_model, float(gravity), self.dt_s).compile()
+        self.spec = _spec(robot_model, float(gravity), self.dt_s)
+        links = link_surfaces(urdf_text(robot_model, visuals=False))
+        #: geom name -> (its Surface, whether it never moves): what a new body's contact pairs are made from
+        # the robot's root link is welded to the world: it touches nothing that is static as well
+        self._surfaces = {geom.name: (links[body.name], not body.joints and body.parent.name == "world")
+                          for body in self.spec.bodies if body.name in links for geom in body.geoms}
+        self._surfaces["floor"] = (Surface(FLOOR_FRICTION), True)
+        self._add_pairs([name for name in self._surfaces if name != "floor"], ["floor"])
+        self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
         dofs = [int(m.joint(name).dofadr[0]) for name in ARM_JOINT_NAMES + FINGER_JOINT_NAMES]
-        if dofs != list(range(9)) or m.nv != 9:  # the order every array of the protocol assumes
-            raise RuntimeError(f"expected the arm and the fingers at DOFs 0-8 of 9, got {dofs} of {m.nv}")
+        if dofs != list(range(9)):  # the order every array of the protocol assumes; the boxes' DOFs follow
+            raise RuntimeError(f"expected the arm and the fingers at DOFs 0-8, got {dofs}")
         self.robot = int(m.body("panda_link0").id)
         self.floor = int(m.geom("floor").bodyid[0])
         self._ee = int(m.body(EE_BODY).id)
-        self._jac = np.zeros((6, m.nv))  # one C-contiguous buffer: mj_jacBody fills its two halves
-        self._full_m = np.zeros((m.nv, m.nv))
         self._force = None
         self._no_torque = np.zeros(3)
+        self._compiled()
         self.reset_arm(panda.HOME_Q7)
+
+    def _compiled(self) -> None:
+        """Size the buffers to the model and index its bodies, after each (re)compilation."""
+        m = self.model
+        self._jac = np.zeros((6, m.nv))  # one C-contiguous buffer: mj_jacBody fills its two halves
+        self._full_m = np.zeros((m.nv, m.nv))
+        #: body -> the body it belongs to as the protocol names bodies: the robot's links to the robot
+        self._owner = m.body_rootid.copy()
+
+    def _recompile(self) -> None:
+        """Compile the changed spec, keeping the state (new bodies start where they were added, at rest)."""
+        self.model, self.data = self.spec.recompile(self.model, self.data)
+        self._compiled()
+        self._settle()
 
     # -- lifetime -------------------------------------------------------------------------------------------
     def close(self) -> None:
@@ -181,23 +276,74 @@ class MujocoWorld:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    # -- scene (next: boxes, contacts, attachment) ----------------------------------------------------------
+    # -- scene ----------------------------------------------------------------------------------------------
+    def _add_pairs(self, geoms, others) -> None:
+        """A contact pair (:func:`contact_pair`) between each of ``geoms`` and each of ``others`` that can move."""
+        for a in geoms:
+            for b in others:
+                (surface_a, static_a), (surface_b, static_b) = self._surfaces[a], self._surfaces[b]
+                if not (static_a and static_b):
+                    self.spec.add_pair(geomname1=a, geomname2=b, **contact_pair(surface_a, surface_b))
+
     def add_box(self, half_extents_m, position_m, mass_kg: float, rgba=(0.8, 0.5, 0.2, 1.0), fixed: bool = False,
                 lateral_friction: float | None = None) -> int:
-        raise NotImplementedError("boxes in the MuJoCo world come with its contacts (issue 25, next step)")
+        """Add a box (a free body, its inertia a uniform box's; static if ``fixed`` or massless) in contact with
+        everything else of the scene; its lateral friction is the world's ``box_friction`` unless given. Returns its
+        body id."""
+        static = fixed or not mass_kg > 0.0
+        name = f"box{sum(1 for g in self._surfaces if g.startswith('box'))}"
+        body = self.spec.worldbody.add_body(name=name, pos=[float(x) for x in position_m])
+        if not static:
+            body.add_freejoint()
+        body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=[float(h) for h in half_extents_m],
+                      mass=0.0 if static else float(mass_kg), rgba=list(rgba), contype=0, conaffinity=0)
+        friction = self.box_friction if lateral_friction is None else lateral_friction
+        others = list(self._surfaces)
+        self._surfaces[name] = (Surface(float(friction)), static)
+        self._add_pairs([name], others)
+        self._recompile()
+        return int(self.model.body(name).id)
 
     def set_mass(self, body: int, mass_kg: float) -> None:
-        raise NotImplementedError("boxes in the MuJoCo world come with its contacts (issue 25, next step)")
+        """Change a body's mass, kg, its inertia scaled with it (as Bullet recomputes a box's from its shape)."""
+        m = self.model
+        m.body_inertia[body] *= float(mass_kg) / m.body_mass[body]
+        m.body_mass[body] = float(mass_kg)
+        # the constants derived from the masses (the constraints' scaling); mj_setConst overwrites the data it is
+        # given with the model's reference configuration, so it gets a scratch copy
+        mujoco.mj_setConst(m, mujoco.MjData(m))
 
     def body_position(self, body: int) -> np.ndarray:
-        """Position of a body's frame, (3,) m."""
+        """Position of a body's frame (a box's centre), (3,) m."""
         return self.data.xpos[body].copy()
 
     def attach_to_end_effector(self, body: int) -> int:
-        raise NotImplementedError("attachment in the MuJoCo world comes with its contacts (issue 25, next step)")
+        """Weld ``body`` to the control frame at their current relative pose; return the weld's id.
+
+        MuJoCo's weld is a soft equality constraint; it is made as stiff as MuJoCo allows (a time constant of two
+        steps, an impedance of 0.999-0.9999), as Bullet's fixed constraint is rigid.
+        """
+        d = self.data
+        ee_rot, box_rot = d.xmat[self._ee].reshape(3, 3), d.xmat[body].reshape(3, 3)
+        relpos = ee_rot.T.dot(d.xpos[body] - d.xpos[self._ee])
+        relquat = np.zeros(4)
+        mujoco.mju_mat2Quat(relquat, (ee_rot.T.dot(box_rot)).ravel())
+        weld = self.spec.add_equality(
+            type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY, name1=EE_BODY,
+            name2=self.model.body(body).name, solref=[2.0 * self.dt_s, 1.0],
+            solimp=[0.999, 0.9999, 0.001, 0.5, 2.0])
+        weld.data[:] = np.r_[np.zeros(3), relpos, relquat, 1.0, np.zeros(weld.data.size - 11)]
+        self._recompile()
+        return int(self.model.neq - 1)
 
     def in_contact(self, body_a: int, body_b: int) -> bool:
-        raise NotImplementedError("contacts in the MuJoCo world are issue 25's next step")
+        """Whether the two bodies touch in the current state (the contacts the last step's collision found)."""
+        d, m = self.data, self.model
+        if not d.ncon:
+            return False
+        owners = self._owner[m.geom_bodyid[d.contact.geom[: d.ncon]]]
+        wanted = {self._owner[body_a], self._owner[body_b]}
+        return any(set(pair) == wanted for pair in owners.tolist())
 
     # -- robot ----------------------------------------------------------------------------------------------
     def _settle(self) -> None:
@@ -216,8 +362,8 @@ class MujocoWorld:
         q9 = np.asarray(q9, dtype=float)
         if q9.shape != (9,):
             raise ValueError(f"expected all 9 movable DOFs (arm + fingers), got shape {q9.shape}")
-        self.data.qpos[:] = q9
-        self.data.qvel[:] = 0.0
+        self.data.qpos[:9] = q9  # the robot's; the boxes' DOFs follow and stay as they are
+        self.data.qvel[:9] = 0.0
         self._settle()
 
     def _control_frame(self) -> tuple[np.ndarray, list[float]]:
@@ -260,7 +406,7 @@ class MujocoWorld:
         m, d = self.model, self.data
         jac, quat = self._control_frame()
         jac7 = jac[:, :7].copy()
-        joints = d.qpos.copy()
+        joints = d.qpos[:9].copy()
         dq = d.qvel[:7].copy()
         M = None
         if mass_matrix:
