@@ -33,7 +33,9 @@ from pastil.io.provenance import ensure_writable
 from pastil.learning import SEGMENT_NAMES, make_learner
 from pastil.policy import Policy
 from pastil.records import ExecutionRecord, RoundRecord, RunRecord
-from pastil.sim.world import SimulatorError, World
+from pastil.sim.engines import check_gui_engine, world_class
+from pastil.sim.protocol import World
+from pastil.sim.world import SimulatorError
 from pastil.tasks import make_task
 from pastil.teachers import RoundView, make_teacher
 
@@ -82,8 +84,8 @@ class Execution:
         Which execution of the run it is.
     task_name : str
         The task's registered name.
-    world : pastil.sim.world.World
-        The world it runs in (built in :attr:`RunHooks.window`, if any).
+    world : pastil.sim.protocol.World
+        The world it runs in, of the run's engine (built in :attr:`RunHooks.window`, if any).
     reference : array, shape (n_ctrl, 6)
         The reference pose at the control rate (position m first).
     stiffness : array, shape (n_ctrl, 3)
@@ -108,11 +110,14 @@ class RunHooks:
     ----------
     window : pastil.sim.world.GuiWindow or None
         The window every execution is built in; None (the default): headless.
+    shows_window : bool
+        Whether the hooks show the run in a window (the run then refuses an engine the GUI cannot show, at once).
     teacher : teacher or None
         Who corrects every ξ_corr (:mod:`pastil.teachers`); None (the default): the configuration's ``teacher``.
     """
 
     window: GuiWindow | None = None
+    shows_window = False
     teacher = None
 
     def on_execution(self, execution: Execution) -> Watcher | None:
@@ -143,6 +148,10 @@ class _Combined(RunHooks):
     @property
     def window(self) -> GuiWindow | None:  # asked when needed: a viewer opens its window when first asked
         return next((h.window for h in self.hooks if h.window is not None), None)
+
+    @property
+    def shows_window(self) -> bool:
+        return any(h.shows_window for h in self.hooks)
 
     @property
     def teacher(self):
@@ -181,17 +190,19 @@ def combine(*hooks: RunHooks | None) -> RunHooks:
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
                  cfg: RunConfig, *, hooks: RunHooks | None = None, stage: Stage | None = None,
                  command_seed: tuple[int, ...] = (0,)) -> ExecutionRecord:
-    """Build the task's scene in a fresh world of ``cfg``'s robot and execute the reference at the control rate
-    under ``cfg``'s controller; with ``hooks``, in their window, and shown to their :meth:`RunHooks.on_execution`
-    as ``stage``. The record holds the scene's events. ``command_seed`` seeds the command delays of a delayed
-    command link (the run's seed, round and execution, so that each execution draws its own and a run is
-    bit-identical given its seed).
+    """Build the task's scene in a fresh world of ``cfg``'s engine and robot and execute the reference at the control
+    rate under ``cfg``'s controller; with ``hooks``, in their window, and shown to their
+    :meth:`RunHooks.on_execution` as ``stage``. The record holds the scene's events. ``command_seed`` seeds the
+    command delays of a delayed command link (the run's seed, round and execution, so that each execution draws its
+    own and a run is bit-identical given its seed).
 
     An unstable simulation is re-raised with the stage's label (which round, which execution) in its reason.
     """
     hooks = hooks or RunHooks()
-    with World(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, window=hooks.window,
-               box_friction=cfg.contact_friction) as world:
+    window = hooks.window
+    shown = {} if window is None else {"window": window}  # only PyBullet's world is built in a window
+    with world_class(cfg.engine)(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, box_friction=cfg.contact_friction,
+                                 **shown) as world:
         scene = task.build(world, draws)
         if stage is not None:
             watcher = hooks.on_execution(Execution(stage, task.name, world, reference, stiffness,
@@ -339,6 +350,8 @@ def run_to_file(task: str, learner: str, *, seed: int, out_dir: Path, variant: s
     check_seed(seed)  # before anything is simulated
     cfg = resolve_config(task, learner, variant, profile=profile, toml_path=toml_path, assignments=assignments,
                          rounds=rounds)
+    if hooks is not None and hooks.shows_window:
+        check_gui_engine(cfg.engine, "--gui")
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     check_output(path, force=force)
     try:

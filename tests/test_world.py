@@ -2,6 +2,7 @@
 contacts, friction, attachment) behave; on both engines (the ``engine`` fixture of conftest.py) but where only
 PyBullet has what a test needs, and the two engines model the same robot and start the tasks alike."""
 
+import functools
 import inspect
 import subprocess
 import sys
@@ -299,7 +300,8 @@ def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatc
     k = np.full((len(demo), 3), 200.0)
     runs = {}
     for visuals in (True, False):
-        monkeypatch.setattr(run_module, "World", lambda visuals=visuals, **kw: World(visuals=visuals, **kw))
+        monkeypatch.setattr(run_module, "world_class", lambda engine, visuals=visuals: functools.partial(
+            World, visuals=visuals))
         runs[visuals] = execute_task(task, demo, k, {"mass_kg": 2.5}, task.oracle(0), cfg)
     assert any(name == "contact_start" for name, _ in runs[True].events)
     assert runs[True].events == runs[False].events

@@ -17,6 +17,7 @@ from pastil.config.variants import DEFAULT_ROUNDS, VARIANTS
 from pastil.errors import ConfigError
 from pastil.learning import learner_config
 from pastil.policy import PolicyConfig
+from pastil.sim.engines import DEFAULT_ENGINE, check_engine
 from pastil.sim.impedance import ControllerConfig
 from pastil.tasks import TASKS
 from pastil.teachers import HUMAN, TEACHERS
@@ -46,6 +47,10 @@ class RunConfig:
         its model refresh and when an execution counts as unstable.
     robot_model : str
         The simulated robot's dynamics (:data:`pastil.sim.robot_model.ROBOT_MODELS`).
+    engine : str
+        The physics engine every execution runs in (:data:`pastil.sim.engines.ENGINES`): ``pybullet``, the
+        reference of every table, or ``mujoco``, a second engine (the ``mujoco`` extra). The file records its
+        version with the other libraries'.
     teacher : str
         Who corrects each round's second execution (:data:`pastil.teachers.TEACHERS`): the task's ``oracle`` by
         default.
@@ -72,6 +77,7 @@ class RunConfig:
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     robot_model: str = "bundled"
+    engine: str = DEFAULT_ENGINE
     teacher: str = "oracle"
     profile: str = "default"
     rounds: int = 10
@@ -89,6 +95,7 @@ class RunConfig:
         if not 0.0 <= self.contact_friction <= 10.0:
             raise ConfigError(f"contact_friction must be in [0, 10], got {self.contact_friction!r}")
         check_profile(self.profile)
+        check_engine(self.engine)
         from pastil.sim.robot_model import ROBOT_MODELS
 
         if self.robot_model not in ROBOT_MODELS:

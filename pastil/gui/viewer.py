@@ -98,6 +98,8 @@ class Viewer(RunHooks):
         display).
     """
 
+    shows_window = True
+
     def __init__(self, speed: float = 1.0, *, window: GuiWindow | None = None):
         self.pacer = Pacer(speed)
         self._window = window

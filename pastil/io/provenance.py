@@ -17,6 +17,7 @@ import numpy as np
 from pastil import __version__
 from pastil._util.writing import write_file
 from pastil.errors import DataFileError, PastilError
+from pastil.sim.engines import DEFAULT_ENGINE, engine_version
 
 #: Identifies a file as written by pastil; readers refuse files without it.
 FORMAT_NAME = "pastil"
@@ -34,8 +35,9 @@ def git_commit() -> str:
     return out.stdout.strip() or "unknown"
 
 
-def versions() -> dict[str, str]:
-    """Versions of pastil and the libraries whose behaviour the data depends on."""
+def versions(engine: str = DEFAULT_ENGINE) -> dict[str, str]:
+    """Versions of pastil and the libraries whose behaviour the data depends on: PyBullet's always (the reference
+    engine, which also solves every engine's inverse kinematics), and ``engine``'s when it is another."""
     from importlib.metadata import version
 
     return {
@@ -43,16 +45,17 @@ def versions() -> dict[str, str]:
         "pybullet_version": version("pybullet"),
         "numpy_version": np.__version__,
         "h5py_version": h5py.__version__,
-    }
+    } | {f"{engine}_version": engine_version(engine)}
 
 
 def stamp(f: h5py.File, *, kind: str, schema_version: int, config: dict[str, Any]) -> None:
-    """Write the provenance attributes of a pastil file (``complete`` is written by :func:`atomic_h5`)."""
+    """Write the provenance attributes of a pastil file (``complete`` is written by :func:`atomic_h5`), the versions
+    those of the ``engine`` its configuration names (the default engine's when it names none)."""
     f.attrs["format"] = FORMAT_NAME
     f.attrs["kind"] = kind
     f.attrs["schema_version"] = int(schema_version)
     f.attrs["config"] = json.dumps(config, sort_keys=True)
-    for key, value in versions().items():
+    for key, value in versions(config.get("engine", DEFAULT_ENGINE)).items():
         f.attrs[key] = value
     f.attrs["git_commit"] = git_commit()
     f.attrs["created_utc"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")

@@ -84,12 +84,6 @@ def _require_mujoco() -> None:
                                      "(pip install 'pastil[mujoco]', or make test's environment)")
 
 
-def version() -> str:
-    """The MuJoCo library's version, for the record of a run."""
-    _require_mujoco()
-    return mujoco.mj_versionString()
-
-
 def _compilable_urdf(model_name: str) -> str:
     """The robot model's URDF without visual shapes, with the ``<mujoco><compiler>`` element MuJoCo's importer
     reads."""

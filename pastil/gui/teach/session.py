@@ -44,6 +44,7 @@ from pastil.gui.views import task_view
 from pastil.learning import make_learner
 from pastil.records import RoundRecord, RunRecord
 from pastil.run import Execution, RunHooks, check_output, check_seed, run_experiment, run_file_name
+from pastil.sim.engines import check_gui_engine
 from pastil.sim.world import GuiWindow, SimulatorError, require_display
 from pastil.teachers import HUMAN
 
@@ -355,6 +356,7 @@ def teach(task: str, learner: str, *, seed: int = 0, out_dir: Path = Path("data/
     check_speed(speed)
     cfg = resolve_config(task, learner, variant, profile=profile, toml_path=toml_path, assignments=assignments,
                          rounds=rounds)
+    check_gui_engine(cfg.engine, "pastil teach")
     start = None if start_path is None else check_start(start_path, task, learner, variant, cfg)
     path = Path(out_dir) / run_file_name(task, learner, variant, seed)
     if start_path is not None and path.resolve() == Path(start_path).resolve():
