@@ -21,6 +21,7 @@ import numpy as np
 from pastil.errors import PastilError
 from pastil.learning import SEGMENT_NAMES, Learner, Update, learner_config, make_learner
 from pastil.policy import Policy, PolicyConfig, circle_arc
+from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.tasks import Task, make_task
 
 #: The fields of an update, each an array.
@@ -277,7 +278,8 @@ def _check_rerun(first, second, report: _Report) -> None:
         report.expect(not differ, f"{label}: a rerun with the same seed differs in {', '.join(differ)}")
 
 
-def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.5) -> TaskEpisodes:
+def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.5,
+               engine: str = DEFAULT_ENGINE) -> TaskEpisodes:
     """Check a task on one simulated round, shortened to ``duration_s``: declarations, reruns, costs, forces.
 
     The round is simulated as :func:`pastil.run.run_experiment` simulates round 0 of a default run (its policy,
@@ -295,6 +297,8 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
     duration_s : float or None
         Episode duration replacing ``config.duration_s``; None keeps the task's. Push-type tasks need more than
         the 2 s t_min of their time cost.
+    engine : str
+        The physics engine (:data:`pastil.sim.engines.ENGINES`) the round is simulated in.
 
     Returns
     -------
@@ -334,7 +338,7 @@ def check_task(task: str | Task, *, seed: int = 0, duration_s: float | None = 2.
     except Exception as exc:  # a declaration of the wrong kind, or a demonstration or draw that raises
         raise report.stop("the task's declarations could not be checked", exc) from exc
 
-    cfg = RunConfig(task=config, learner=None)
+    cfg = RunConfig(task=config, learner=None, engine=engine)
     dt = cfg.control_dt_s
     t_ctrl = np.arange(int(round(config.duration_s / dt))) * dt
     t_log = t_ctrl[:: cfg.log_every]
