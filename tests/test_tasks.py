@@ -127,9 +127,9 @@ def test_on_mujoco_the_push_moves_the_cube_along_the_push_and_off_the_table_edge
     cube = ex.bodies["cube"]
     np.testing.assert_allclose(cube[0], task.config.cube_start_m, atol=1e-4)
     # pushed along +Y past the edge (0.25 m) by more than its half side, landing on the floor; on Bullet it travels
-    # 0.52 m and leaves the table at 4.4 s
+    # 0.52 m, drifts 37 mm along X and leaves the table at 4.42 s (on MuJoCo 0.52 m, 55 mm, 4.41 s)
     assert 0.4 < cube[-1, 1] - cube[0, 1] < 0.7
-    assert abs(cube[-1, 0] - cube[0, 0]) < 0.12
+    assert abs(cube[-1, 0] - cube[0, 0]) < 0.08
     assert cube[-1, 2] == pytest.approx(task.cube_half_m, abs=2e-3)
     fell_s = np.flatnonzero(cube[:, 2] < 0.15)[0] * 0.01
     assert 3.5 < fell_s < 5.2

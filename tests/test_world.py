@@ -121,8 +121,8 @@ def _push(world, box, force_n) -> None:
 def test_a_pushed_box_slides_against_the_product_of_the_two_frictions(engine, on, friction):
     # Bullet multiplies the two bodies' lateral frictions (the boxes' 0.5; the floor's plane.urdf gives 1); the MuJoCo
     # world sets each contact pair to that product. A 1 kg box pushed at 1.5 mu m g accelerates at 0.5 mu g (measured:
-    # Bullet's friction 1 % above the product, MuJoCo's 1 % below on the floor, where it rocks); held at 0.8 mu m g it
-    # sticks (creeps 20-40 µm in 0.4 s; MuJoCo's on the floor 0.2 mm).
+    # Bullet's friction up to 1 % above the product, MuJoCo's within 0.3 %); held at 0.8 mu m g it sticks (creeps
+    # 10-34 µm in 0.4 s).
     with world_class(engine)() as world:
         top_m = 0.0
         if on == "table":
@@ -131,7 +131,7 @@ def test_a_pushed_box_slides_against_the_product_of_the_two_frictions(engine, on
         box = world.add_box((0.05,) * 3, (0.7, -0.4, top_m + 0.05), 1.0)
         for _ in range(100):
             world.step(world.state().bias)
-        for share, moved_m in ((0.8, 5e-4), (1.5, None)):
+        for share, moved_m in ((0.8, 1e-4), (1.5, None)):
             y = []
             for _ in range(400):
                 _push(world, box, [0.0, share * friction * 9.81, 0.0])
@@ -142,7 +142,7 @@ def test_a_pushed_box_slides_against_the_product_of_the_two_frictions(engine, on
         t = np.arange(400) * world.dt_s
         acceleration = np.polyfit(t[200:], y[200:], 2)[0] * 2
         assert 1.5 * friction - acceleration / 9.81 == pytest.approx(friction, rel=0.02)
-        # MuJoCo's soft contacts rock a box sliding on the floor, 0.5 mm high on average; Bullet's sinks it 10 µm
+        # MuJoCo's soft contacts rock a box sliding on the floor, 0.45 mm high on average; Bullet's sinks it 10 µm
         assert world.body_position(box)[2] == pytest.approx(top_m + 0.05, abs=2e-3)
 
 

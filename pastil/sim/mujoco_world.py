@@ -66,8 +66,9 @@ FLOOR_FRICTION = 1.0
 #: of every contact, 0.99-0.999: chosen among eight measured settings (docs/reproduction-notes.md, "A second engine:
 #: MuJoCo") as the one nearest Bullet's rigid contacts on all three of: a 2.5 kg cube dropped 0.4 m onto the floor
 #: sinks 10 mm and rebounds 0.5 mm (Bullet 1.7 mm, none; MuJoCo's default 20 ms, 0.9-0.95: 20 mm); a 1 kg box
-#: sliding on the floor at 1.5 times its friction rides 0.5 mm high on average, rocking (Bullet: none; stiffer or
-#: over-damped settings rock more, up to 3.7 mm); its friction is the product within 0.2 %.
+#: sliding on the floor at 1.5 times its friction rocks, 0.45 mm high on average (Bullet: flat; stiffer or
+#: over-damped settings rock more, up to 3.7 mm), against the product of the frictions within 0.3 %; at rest it sinks
+#: 2.5 µm (Bullet 10 µm).
 RIGID_CONTACT_SOLREF = (0.01, 1.0)
 CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 #: Each finger's opening, m: the 0.04 m gripper width the PyBullet world holds.
@@ -197,6 +198,12 @@ def _spec(model_name: str, gravity: float, dt_s: float):
     spec.option.timestep = dt_s
     spec.option.gravity = [0.0, 0.0, gravity]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    # Friction within a circle (MuJoCo's elliptic cone), not its default pyramid, whose four edges bound it by a
+    # diamond, mu along the contact's two tangents and mu/sqrt(2) between them (Bullet clamps each of its two
+    # friction directions by mu, a square). With the pyramid, Reuse's demonstration dragged the right cube 0.27 m
+    # along -X as it pushed it off (Bullet: 2 mm); with the circle 15 mm, and Push's first cost is 0.2816 against
+    # Bullet's 0.2809 (pyramid 0.2988).
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     # Bullet adds joint damping to the torque explicitly; MuJoCo's Euler integrates it implicitly unless told not to
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
     return spec
