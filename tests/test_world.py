@@ -1,7 +1,8 @@
-"""The engines' adapters: model calls agree with the simulated dynamics, frames and scene primitives behave; on both
-engines (the ``engine`` fixture of conftest.py) where the MuJoCo world has what the test needs (not yet boxes and
-contacts), and the two engines model the same robot."""
+"""The engines' adapters: model calls agree with the simulated dynamics, frames and scene primitives (boxes, masses,
+contacts, friction, attachment) behave; on both engines (the ``engine`` fixture of conftest.py) but where only
+PyBullet has what a test needs, and the two engines model the same robot and start the tasks alike."""
 
+import functools
 import inspect
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from pastil.sim import panda
 from pastil.sim.engines import ENGINES, world_class
 from pastil.sim.impedance import task_model
 from pastil.sim.protocol import World as World_protocol
+from pastil.sim.rotations import orientation_error_one
 from pastil.sim.world import World
 
 
@@ -83,7 +85,8 @@ def test_inverse_kinematics_reaches_the_pose_and_restores_the_state(any_world):
     assert abs(abs(np.dot(s.ee_quat, panda.GRIPPER_DOWN_XYZW)) - 1.0) < 1e-4
 
 
-def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(world):
+def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(any_world):
+    world = any_world
     box = world.add_box([0.03, 0.03, 0.03], [0.8, 0.3, 0.2], 0.5)
     world.set_mass(box, 1.0)
     for _ in range(600):
@@ -95,19 +98,100 @@ def test_boxes_rest_on_the_floor_touch_it_and_follow_the_gripper_when_attached(w
     world.attach_to_end_effector(hanging)
     for _ in range(300):
         world.step(world.state().bias + np.array([0, 0, 0, -3.0, 0, 0, 0]))
+    before, ee_before = world.body_position(hanging), world.state().ee_pos
+    world.step(world.state().bias + np.array([0, 0, 0, -3.0, 0, 0, 0]))
     np.testing.assert_allclose(world.body_position(hanging) - world.state().ee_pos, [0, 0, -0.05], atol=3e-3)
-    assert np.linalg.norm(world.body_velocity(hanging) - world.state().ee_twist[:3]) < 0.05
+    velocity = (world.body_position(hanging) - before) / world.dt_s
+    assert np.linalg.norm(velocity - (world.state().ee_pos - ee_before) / world.dt_s) < 0.05
+
+
+def _push(world, box, force_n) -> None:
+    """Push a box at its centre for the next step: what the protocol has no call for (the tasks push with the
+    robot), each engine's own."""
+    if isinstance(world, World):
+        from pastil.sim.world import p
+
+        p.applyExternalForce(box, -1, list(force_n), world.body_position(box).tolist(), p.WORLD_FRAME,
+                             physicsClientId=world._c)
+    else:
+        world.data.xfrc_applied[box, :3] = force_n
+
+
+@pytest.mark.parametrize(("on", "friction"), [("table", 0.5 * 0.5), ("floor", 0.5 * 1.0)])
+def test_a_pushed_box_slides_against_the_product_of_the_two_frictions(engine, on, friction):
+    # Bullet multiplies the two bodies' lateral frictions (the boxes' 0.5; the floor's plane.urdf gives 1); the MuJoCo
+    # world sets each contact pair to that product. A 1 kg box pushed at 1.5 mu m g accelerates at 0.5 mu g (measured:
+    # Bullet's friction up to 1 % above the product, MuJoCo's within 0.3 %); held at 0.8 mu m g it sticks (creeps
+    # 10-34 µm in 0.4 s).
+    with world_class(engine)() as world:
+        top_m = 0.0
+        if on == "table":
+            top_m = 0.4
+            world.add_box((0.3, 0.6, 0.2), (0.7, 0.0, 0.2), 0.0, fixed=True)
+        box = world.add_box((0.05,) * 3, (0.7, -0.4, top_m + 0.05), 1.0)
+        for _ in range(100):
+            world.step(world.state().bias)
+        for share, moved_m in ((0.8, 1e-4), (1.5, None)):
+            y = []
+            for _ in range(400):
+                _push(world, box, [0.0, share * friction * 9.81, 0.0])
+                world.step(world.state().bias)
+                y.append(world.body_position(box)[1])
+            if moved_m is not None:
+                assert y[-1] - y[0] < moved_m
+        t = np.arange(400) * world.dt_s
+        acceleration = np.polyfit(t[200:], y[200:], 2)[0] * 2
+        assert 1.5 * friction - acceleration / 9.81 == pytest.approx(friction, rel=0.02)
+        # MuJoCo's soft contacts rock a box sliding on the floor, 0.45 mm high on average; Bullet's sinks it 10 µm
+        assert world.body_position(box)[2] == pytest.approx(top_m + 0.05, abs=2e-3)
+
+
+def test_changing_a_mass_keeps_the_state(any_world):
+    # MuJoCo's constants derived from the masses are recomputed on a scratch copy of the data (mj_setConst resets
+    # the data it is given to the reference configuration)
+    world = any_world
+    box = world.add_box((0.05,) * 3, (0.6, 0.2, 0.05), 1.0)
+    for _ in range(50):
+        world.step(world.state().bias + 0.5)
+    before, at = world.state(), world.body_position(box)
+    world.set_mass(box, 2.5)
+    np.testing.assert_array_equal(world.state().q9, before.q9)
+    np.testing.assert_array_equal(world.state().dq, before.dq)
+    np.testing.assert_array_equal(world.body_position(box), at)
 
 
 def test_the_mujoco_inverse_kinematics_refuses_a_pose_out_of_reach_and_restores_the_state():
-    # PyBullet's returns its best effort; MuJoCo's own solver says so instead (the Panda reaches about 0.85 m).
+    # PyBullet's solver returns its best effort; MuJoCo's world checks it in its own kinematics and says so instead
+    # (the Panda reaches about 0.85 m)
     pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
     with world_class("mujoco")() as w:
         before = w.state()
-        with pytest.raises(ValueError, match=r"pose \[1.5, 0.0, 0.4\] not reached in 200 iterations"):
+        with pytest.raises(ValueError, match=r"pose \[1.5, 0.0, 0.4\] not reached \(residual 0.\d+ m"):
             w.inverse_kinematics([1.5, 0.0, 0.4], panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7)
         np.testing.assert_array_equal(w.state().q9, before.q9)
         np.testing.assert_array_equal(w.state().jacobian, before.jacobian)
+
+
+@pytest.mark.parametrize("task_name", ["push", "lift", "reuse"])
+def test_both_engines_start_a_task_at_the_same_joint_configuration(task_name):
+    # One solver for both (PyBullet's): the redundant arm's own solvers of the two engines picked starts up to
+    # 0.6 rad apart in the nullspace; the start reached in MuJoCo's kinematics as closely as in PyBullet's
+    pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+    from pastil.tasks import make_task
+    from pastil.tasks.base import REST_Q
+
+    task = make_task(task_name)
+    target = np.asarray(getattr(task.config, "start_ee_m", None) or task.demonstration()[1][0, :3], dtype=float)
+    quat = np.asarray(task.nominal_orientation_xyzw)
+    starts = {}
+    for name in ENGINES:
+        with world_class(name)() as w:
+            starts[name] = w.inverse_kinematics(target, quat, np.asarray(REST_Q))
+            w.reset_arm(starts[name])
+            s = w.state()
+            np.testing.assert_allclose(s.ee_pos, target, atol=1e-5)
+            assert np.linalg.norm(orientation_error_one(quat.tolist(), s.ee_quat.tolist())) < 1e-5
+    np.testing.assert_array_equal(starts["mujoco"], starts["pybullet"])
 
 
 def test_bad_joint_vector_is_refused(any_world):
@@ -216,7 +300,8 @@ def test_a_world_without_visual_meshes_simulates_bit_for_bit_the_same(monkeypatc
     k = np.full((len(demo), 3), 200.0)
     runs = {}
     for visuals in (True, False):
-        monkeypatch.setattr(run_module, "World", lambda visuals=visuals, **kw: World(visuals=visuals, **kw))
+        monkeypatch.setattr(run_module, "world_class", lambda engine, visuals=visuals: functools.partial(
+            World, visuals=visuals))
         runs[visuals] = execute_task(task, demo, k, {"mass_kg": 2.5}, task.oracle(0), cfg)
     assert any(name == "contact_start" for name, _ in runs[True].events)
     assert runs[True].events == runs[False].events
