@@ -306,6 +306,32 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on(tmp_path, capsys):
     assert [row.split(" | ")[:2] for row in table.splitlines()[2:]] == [["| ha-pastil", "2"]]
 
 
+def test_a_sweep_an_older_pastil_made_resumes_with_every_run_kept(reference, grid_file, tmp_path):
+    # what a pastil before the engine setting left: files whose configurations lack it, and a manifest whose run
+    # keys hash those configurations
+    import shutil
+
+    out = Path(shutil.copytree(reference, tmp_path / "older"))
+    for path in sorted((out / "runs").glob("*.h5")):
+        with h5py.File(path, "r+") as f:
+            config = json.loads(f.attrs["config"])
+            del config["engine"]
+            f.attrs["config"] = json.dumps(config)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["grid_hash"] = "0123456789abcdef"
+    for run in manifest["runs"]:
+        run["config_hash"], run["key"] = "000000000000", run["key"][:-12] + "000000000000"
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    summary = run_sweep(load_grid(grid_file), out, workers=1, progress=None)
+    assert (summary.done, summary.skipped, summary.failed) == (0, N_RUNS, [])
+    resumed = json.loads((out / "manifest.json").read_text())
+    assert resumed["created_utc"] == manifest["created_utc"] and resumed["grid_hash"] != manifest["grid_hash"]
+    assert [r["wall_s"] for r in resumed["runs"]] == [r["wall_s"] for r in manifest["runs"]]  # measurements kept
+    # another grid in the same folder is still another sweep
+    with pytest.raises(PastilError, match="holds another sweep"):
+        run_sweep(load_grid(grid_file).with_overrides(rounds=2), out, workers=1, progress=None)
+
+
 def test_a_file_written_before_a_setting_existed_counts_as_made_with_its_default():
     from pastil import config as cfgmod
     from pastil.config.run_config import resolve_config

@@ -188,20 +188,23 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     (out / RUNS).mkdir(exist_ok=True)
     with _locked(out), sigterm_as_interrupt(), _stopped_by_write_errors(out, entries):
         old = mf.load(out)
-        if old is not None and old["grid_hash"] != manifest["grid_hash"] and not force:
+        # A sweep is its grid as written (blocks, seeds, settings); the hash of its resolved configurations is not
+        # its identity: a later pastil with one more setting resolves the same grid to other hashes, and its runs
+        # are still this sweep's where their files say so (same_config reads a missing setting as its default).
+        if old is not None and old["grid"] != manifest["grid"] and not force:
             raise PastilError(f"{out} holds another sweep (grid {old['grid_hash']}, this one {manifest['grid_hash']}); "
                               "use another --out, or --force to replace its manifest")
-        if old is not None and old["grid_hash"] == manifest["grid_hash"]:
+        if old is not None and old["grid"] == manifest["grid"]:
             manifest["created_utc"] = old["created_utc"]
         for folder in (out / RUNS, out):
             remove_stale_partials(folder)  # temporary files of a killed driver
-        measured = {r["key"]: r for r in (old or {"runs": []})["runs"] if r["status"] == mf.DONE}
+        measured = {r["file"]: r for r in (old or {"runs": []})["runs"] if r["status"] == mf.DONE}
         summary = Summary(out=out, total=len(runs))
         todo, conflicts = [], []
         for spec, entry in zip(runs, entries):
             state = _file_state(out / entry["file"], spec)
             if state == "complete":
-                entry.update({k: v for k, v in measured.get(spec.key, {}).items() if k not in entry})
+                entry.update({k: v for k, v in measured.get(entry["file"], {}).items() if k not in entry})
                 entry["status"] = mf.DONE
                 entry["size_bytes"] = (out / entry["file"]).stat().st_size
                 summary.skipped += 1
