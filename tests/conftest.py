@@ -83,9 +83,8 @@ def pytest_collection_modifyitems(items):
     slow wherever it is (plain ``pytest`` and ``make test-fast`` leave it out).
 
     Under pytest-xdist (``make test``: ``--dist loadgroup``) the docs' tests run on one worker, which builds the site
-    once. The display tests do not run under xdist at all (the Makefile runs them after, in one process): PyBullet's
-    ``connect(GUI)`` never returns in an xdist worker, measured here, where the same tests pass in one process in
-    17 s.
+    once. The display tests do not run under xdist at all (the Makefile runs them after, in one process): they share
+    one virtual display, which two workers would each start and stop.
     """
     for item in items:
         if ("reproduction" in getattr(item, "fixturenames", ()) or item.get_closest_marker("docs")
