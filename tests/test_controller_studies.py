@@ -1,15 +1,22 @@
 """Controller studies: determinism on reduced sizes, input validation, the command line's error handling."""
 
+import importlib.metadata
+import importlib.util
+import json
+
 import h5py
 import numpy as np
 import pytest
 
+from analysis.controller_figures import engine_note
 from analysis.figures import study_figures
 from pastil.cli import main
+from pastil.dataset import read_study
 from pastil.episode import execute
+from pastil.errors import ConfigError
 from pastil.sim import panda
 from pastil.sim.world import World
-from pastil.studies import impulse, interaction_forces, repeatability
+from pastil.studies import impulse, interaction_forces, repeatability, run_study
 
 
 def arrays(path):
@@ -75,3 +82,57 @@ def test_unknown_study_is_one_line_and_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unknown study 'nosuch'" in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None,
+                                  reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
+
+
+@pytest.mark.slow
+@needs_mujoco
+def test_on_mujoco_the_twenty_executions_in_a_row_agree_to_a_tenth_of_a_millimetre_and_rebuilt_ones_exactly():
+    """The whole study (about 15 s): a shorter trajectory does not end at rest, and its runs in a row part by mm."""
+    d = repeatability.simulate(engine="mujoco")
+    assert d["pose"].shape[0] == 20
+    np.testing.assert_array_equal(d["rebuilt_max_abs_difference"], 0.0)
+    # measured: 2.0e-5 m and 4.7e-5 rad at most, as on PyBullet (2.0e-5 m, 4.7e-5 rad)
+    spread = np.abs(d["pose"] - d["pose"][0]).max(axis=(0, 1))
+    assert spread.max() < 1e-4 and spread.max() > 0.0  # not one execution copied 20 times
+
+
+@needs_mujoco
+def test_on_mujoco_the_impulse_deflects_the_arm_as_on_pybullet():
+    """The peak deflection along X under the 500 N, 0.05 s impulse, within 1e-4 of PyBullet's (measured: 1.2e-7;
+    14.3 cm on both), and the whole correction's position within 2 cm (measured: 8 mm along X and 12 mm along Z at
+    most, after the joints ran far beyond their limits, where the engines' solvers part)."""
+    on = {engine: impulse.simulate(engine=engine) for engine in ("pybullet", "mujoco")}
+    peak = {engine: np.abs(d["difference"][:, 0]).max() for engine, d in on.items()}
+    assert peak["pybullet"] > 0.1
+    np.testing.assert_allclose(peak["mujoco"], peak["pybullet"], rtol=1e-4)
+    np.testing.assert_allclose(on["mujoco"]["difference"][:, :3], on["pybullet"]["difference"][:, :3], atol=0.02)
+
+
+@needs_mujoco
+def test_a_study_file_names_its_engine_and_its_figures_say_so_off_the_reference_engine(tmp_path):
+    mujoco = repeatability.run(tmp_path / "mujoco", engine="mujoco", repetitions=2, n_steps=300)
+    pybullet = repeatability.run(tmp_path / "pybullet", repetitions=2, n_steps=300)
+    with h5py.File(mujoco) as f:
+        assert json.loads(f.attrs["config"])["engine"] == "mujoco"
+        assert f.attrs["mujoco_version"] == importlib.metadata.version("mujoco")
+    assert read_study(pybullet).engine == "pybullet"
+    older = read_study(pybullet)
+    older.config.pop("engine")
+    assert older.engine == "pybullet"  # a file written before studies took an engine
+    assert engine_note(mujoco) == " (engine: mujoco)" and engine_note(pybullet) == ""
+
+
+def test_another_engine_is_refused_in_one_line_with_the_gui_and_by_a_study_that_simulates_no_arm(tmp_path):
+    with pytest.raises(ConfigError, match=r"^--gui shows pybullet's world only; run it with engine=pybullet "
+                                          r"\(got engine=mujoco\)$"):
+        run_study("repeatability", tmp_path, gui=True, engine="mujoco")
+    for name in ("scenes", "rules"):
+        with pytest.raises(ConfigError, match=f"^the study {name} takes no engine"):
+            run_study(name, tmp_path, engine="mujoco")
+    with pytest.raises(ConfigError, match="unknown engine 'bullet'"):
+        run_study("impulse", tmp_path, engine="bullet")
+    assert not any(tmp_path.iterdir())

@@ -17,7 +17,8 @@ from pastil.cli._common import (
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """``pastil study``: its options."""
-    from pastil.studies import STUDIES
+    from pastil.sim.engines import DEFAULT_ENGINE, ENGINES
+    from pastil.studies import SIMULATED, STUDIES
 
     study = command(sub, "study",
                     "Studies: " + "; ".join(f"{k}: {v[1]}" for k, v in STUDIES.items()))
@@ -25,6 +26,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     study.add_argument("--out", type=Path, default=DEFAULT_OUT / "studies",
                        help=out_help("output folder", DEFAULT_OUT / "studies"))
     study.add_argument("--seed", default="0", help="seed of the study's random generator, one integer >= 0")
+    study.add_argument("--engine", default=DEFAULT_ENGINE,
+                       help=f"the physics engine of the studies that simulate the arm ({', '.join(SIMULATED)}): "
+                            f"one of {', '.join(ENGINES)}; with 'all' and another engine than {DEFAULT_ENGINE}, "
+                            "those studies only")
     study.add_argument("--gui", action="store_true", help="open the PyBullet GUI to watch")
     study.add_argument("--force", action="store_true", help="overwrite existing files")
     study.set_defaults(func=main)
@@ -32,13 +37,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from pastil.studies import STUDIES, run_study
+    from pastil.sim.engines import DEFAULT_ENGINE, check_engine
+    from pastil.studies import SIMULATED, STUDIES, run_study
 
-    names = list(STUDIES) if args.name == "all" else [args.name]
+    check_engine(args.engine)
+    if args.name != "all":
+        names = [args.name]
+    else:
+        names = list(STUDIES) if args.engine == DEFAULT_ENGINE else [n for n in STUDIES if n in SIMULATED]
     check_gui(args)
     study_figures = analysis_module("figures").study_figures
     for name in names:
-        path = run_study(name, args.out, seed=one_seed(args.seed), gui=args.gui, force=args.force)
+        path = run_study(name, args.out, seed=one_seed(args.seed), gui=args.gui, force=args.force,
+                         engine=args.engine)
         for written in [path, *study_figures(path, args.out / "figures")]:
             print(written)
     return 0

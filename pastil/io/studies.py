@@ -16,6 +16,7 @@ import numpy as np
 
 from pastil.io.provenance import atomic_h5, open_checked, stamp
 from pastil.io.readers import damaged
+from pastil.sim.engines import DEFAULT_ENGINE
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,12 @@ class StudyData:
     config: dict[str, Any]
     arrays: dict[str, np.ndarray]
     groups: dict[str, dict[str, np.ndarray]] = dataclasses.field(default_factory=dict)
+
+    @property
+    def engine(self) -> str:
+        """The physics engine the study simulated in: its configuration's ``engine``, or the default engine for a
+        file written before studies took one (and for a study that simulates nothing)."""
+        return str(self.config.get("engine", DEFAULT_ENGINE))
 
 
 def read_study(path: str | os.PathLike, max_schema_version: int = 1) -> StudyData:

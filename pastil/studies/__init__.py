@@ -1,4 +1,5 @@
-"""The thesis's appendix studies, each a module with ``run(out_dir, *, seed, gui, force) -> Path``.
+"""The thesis's appendix studies, each a module with ``run(out_dir, *, seed, gui, force) -> Path`` (and ``engine``,
+for those of :data:`SIMULATED`).
 
 Each study simulates (or computes) and writes one HDF5 file ``<out_dir>/<name>.h5`` through
 :func:`pastil.dataset.write_study`; it draws nothing. The figures are drawn from that file alone by
@@ -13,6 +14,7 @@ import importlib
 from pathlib import Path
 
 from pastil.errors import ConfigError
+from pastil.sim.engines import DEFAULT_ENGINE, check_engine, check_gui_engine
 
 #: Study name on the command line -> (module, what it reproduces). Longest first: a pool of few workers
 #: (``pastil reproduce``) then runs the interaction forces (140 trials of 3 s, about a minute) on one worker while
@@ -29,29 +31,44 @@ STUDIES: dict[str, tuple[str, str]] = {
     "rules": ("pastil.studies.rules", "Figs. 3.3-3.7 and D.1-D.3: segmentation and rule dependency plots"),
     "scenes": ("pastil.studies.scenes", "Figs. 1.1, 4.1, 4.4, 4.6: the tasks' scenes rendered by PyBullet's camera"),
 }
+#: The studies that simulate the arm, in the engine they are given (:data:`pastil.sim.engines.ENGINES`). Of the
+#: others, ``scenes`` draws with PyBullet's camera, and ``dmp-increments`` and ``rules`` simulate nothing.
+SIMULATED = ("interaction-forces", "repeatability", "impulse", "oracle")
 
 
-def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False) -> Path:
-    """Run the study called ``name``; return the file it wrote, ``<out_dir>/<name>.h5``.
+def run_study(name: str, out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
+              engine: str = DEFAULT_ENGINE) -> Path:
+    """Run the study called ``name`` (in ``engine``, for one of :data:`SIMULATED`); return the file it wrote,
+    ``<out_dir>/<name>.h5``.
 
     With ``gui``, its worlds are built in the process's one study window; a person closing that window stops the
-    study with :class:`pastil.errors.PastilError` (one line, nothing written), as it stops a watched run.
+    study with :class:`pastil.errors.PastilError` (one line, nothing written), as it stops a watched run. Another
+    engine than the default is refused in one line, before anything runs, by a study outside :data:`SIMULATED` and
+    with ``gui`` (the window is PyBullet's).
     """
     from pastil.run import check_seed
 
     if name not in STUDIES:
         raise ConfigError(f"unknown study {name!r}; expected one of: {', '.join(sorted(STUDIES))}")
     check_seed(seed)  # numpy's own refusal of a negative seed would name no option
+    check_engine(engine)
+    if gui:
+        check_gui_engine(engine, "--gui")
+    if name not in SIMULATED and engine != DEFAULT_ENGINE:
+        raise ConfigError(f"the study {name} takes no engine (engine={engine}); the studies that simulate the arm: "
+                          f"{', '.join(SIMULATED)}")
+    # the other studies' files stay as they were: they depend on no engine
+    engine_kw = {"engine": engine} if name in SIMULATED else {}
     module = importlib.import_module(STUDIES[name][0])
     if not gui:
-        return module.run(Path(out_dir), seed=seed, gui=False, force=force)
+        return module.run(Path(out_dir), seed=seed, gui=False, force=force, **engine_kw)
     # watched: the simulator is imported here only, so that a headless study keeps its dependencies its own
     from pastil.errors import PastilError
     from pastil.sim.world import SimulatorError
     from pastil.studies.repeatability import study_window_closed
 
     try:
-        return module.run(Path(out_dir), seed=seed, gui=True, force=force)
+        return module.run(Path(out_dir), seed=seed, gui=True, force=force, **engine_kw)
     except SimulatorError:  # PyBullet's at every call once a person closed the window; else a bug to see
         if not study_window_closed():
             raise

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from pastil.dataset import write_study
+from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
 
@@ -27,9 +28,9 @@ def impulse_force(t_s: float, ee_pos, ee_vel) -> np.ndarray:
     return FORCE_N if START_S <= t_s < START_S + DURATION_S else np.zeros(3)
 
 
-def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarray]:
-    """The trajectory without and with the impulse, each in a freshly built world."""
-    nc, corr = without_and_with(impulse_force, n_steps=n_steps, gui=gui, controller=LIMITS)
+def simulate(*, n_steps: int = N_STEPS, gui: bool = False, engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
+    """The trajectory without and with the impulse, each in a freshly built world of ``engine``."""
+    nc, corr = without_and_with(impulse_force, n_steps=n_steps, gui=gui, engine=engine, controller=LIMITS)
     return {
         "t_s": nc.t_s,
         "reference": nc.reference,
@@ -41,11 +42,13 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarr
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, n_steps: int = N_STEPS) -> Path:
-    """Write ``<out_dir>/impulse.h5`` (drawn as Fig. B.2); return its path."""
-    data = simulate(n_steps=n_steps, gui=gui)
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+        n_steps: int = N_STEPS) -> Path:
+    """Write ``<out_dir>/impulse.h5``, simulated in ``engine`` (drawn as Fig. B.2); return its path."""
+    data = simulate(n_steps=n_steps, gui=gui, engine=engine)
     path = Path(out_dir) / "impulse.h5"
-    config = {"study": "impulse", "seed": seed, "n_steps": n_steps, "stiffness_n_per_m": STIFFNESS_N_PER_M,
+    config = {"study": "impulse", "seed": seed, "engine": engine, "n_steps": n_steps,
+              "stiffness_n_per_m": STIFFNESS_N_PER_M,
               "force_n": FORCE_N.tolist(), "start_s": START_S, "duration_s": DURATION_S,
               "joint_speed_ratio_limit": LIMITS.max_joint_speed_ratio}
     return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

@@ -17,6 +17,7 @@ from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.errors import UnstableSimulationError
 from pastil.sim import panda
+from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import start_world
 
@@ -33,10 +34,12 @@ RISE_S = 0.25
 LIMITS = ControllerConfig(max_joint_speed_ratio=10.0, max_saturation_s=None)
 
 
-def trial(position_m, force_n: float, stiffness_n_per_m: float, *, hold_s: float = HOLD_S, gui: bool = False) -> float:
-    """Maximum distance (m) of the control frame from its start while ``force_n`` pushes down along −Z."""
+def trial(position_m, force_n: float, stiffness_n_per_m: float, *, hold_s: float = HOLD_S, gui: bool = False,
+          engine: str = DEFAULT_ENGINE) -> float:
+    """Maximum distance (m) of the control frame from its start while ``force_n`` pushes down along −Z, in
+    ``engine``."""
     n_steps = int(round(hold_s * 1000))
-    with start_world(position_m, gui) as world:
+    with start_world(position_m, gui, engine) as world:
         x0 = world.state().ee_pos
         ref = np.tile(np.r_[x0, 0.0, 0.0, 0.0], (n_steps, 1))
         push = np.array([0.0, 0.0, -force_n])
@@ -47,14 +50,15 @@ def trial(position_m, force_n: float, stiffness_n_per_m: float, *, hold_s: float
 
 
 def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POSES_M, *, hold_s: float = HOLD_S,
-             gui: bool = False) -> dict[str, np.ndarray]:
-    """Every (pose, stiffness, force) trial; an unstable trial is recorded as such with a NaN deviation."""
+             gui: bool = False, engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
+    """Every (pose, stiffness, force) trial in ``engine``; an unstable trial is recorded as such with a NaN
+    deviation."""
     rows = []
     for i, position in enumerate(np.asarray(poses_m)):
         for k in stiffness_n_per_m:
             for f in forces_n:
                 try:
-                    rows.append((f, k, i, trial(position, f, k, hold_s=hold_s, gui=gui), False))
+                    rows.append((f, k, i, trial(position, f, k, hold_s=hold_s, gui=gui, engine=engine), False))
                 except UnstableSimulationError:
                     rows.append((f, k, i, np.nan, True))
     force, stiff, pose, dev, unstable = map(np.array, zip(*rows))
@@ -62,17 +66,17 @@ def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POS
             "unstable": unstable.astype(bool), "pose_position_m": np.asarray(poses_m, dtype=float)}
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, dense: bool = False,
-        hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> Path:
-    """Write ``<out_dir>/interaction-forces.h5`` (drawn as Figs. C.3-C.4); return its path (``dense``: a finer
-    grid)."""
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+        dense: bool = False, hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> Path:
+    """Write ``<out_dir>/interaction-forces.h5``, simulated in ``engine`` (drawn as Figs. C.3-C.4); return its path
+    (``dense``: a finer grid)."""
     if forces_n is None:
         forces_n = DENSE_FORCES_N if dense else FORCES_N
     if stiffness_n_per_m is None:
         stiffness_n_per_m = DENSE_STIFFNESS_N_PER_M if dense else STIFFNESS_N_PER_M
-    data = simulate(forces_n, stiffness_n_per_m, hold_s=hold_s, gui=gui)
+    data = simulate(forces_n, stiffness_n_per_m, hold_s=hold_s, gui=gui, engine=engine)
     path = Path(out_dir) / "interaction-forces.h5"
-    config = {"study": "interaction-forces", "seed": seed, "hold_s": hold_s, "rise_s": RISE_S,
+    config = {"study": "interaction-forces", "seed": seed, "engine": engine, "hold_s": hold_s, "rise_s": RISE_S,
               "forces_n": list(map(float, forces_n)), "stiffness_n_per_m": list(map(float, stiffness_n_per_m)),
               "poses_m": POSES_M.tolist(), "push_direction": [0, 0, -1]}
     return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

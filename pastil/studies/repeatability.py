@@ -14,7 +14,9 @@ import numpy as np
 from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.sim import panda
-from pastil.sim.world import GuiWindow, World
+from pastil.sim.engines import DEFAULT_ENGINE, world_class
+from pastil.sim.protocol import World
+from pastil.sim.world import GuiWindow
 
 SCHEMA_VERSION = 1
 #: Control-rate length of the Appendix-B trajectory (5.2 s at 1 kHz, as the tasks).
@@ -61,10 +63,11 @@ def study_window_closed() -> bool:
     return _window is not None and _window.was_closed()
 
 
-def start_world(position_m, gui: bool = False) -> World:
-    """A fresh world with the arm at rest, gripper down, its control frame at ``position_m``; with ``gui``, built in
-    the process's one study window (the same simulation as a headless world's)."""
-    world = World(window=_study_window()) if gui else World()
+def start_world(position_m, gui: bool = False, engine: str = DEFAULT_ENGINE) -> World:
+    """A fresh world of ``engine`` with the arm at rest, gripper down, its control frame at ``position_m``; with
+    ``gui``, built in the process's one study window (the same simulation as a headless world's; PyBullet's only,
+    which :func:`pastil.studies.run_study` checks)."""
+    world = world_class(engine)(window=_study_window()) if gui else world_class(engine)()
     world.reset_arm(world.inverse_kinematics(position_m, panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7))
     return world
 
@@ -74,28 +77,31 @@ def stiffness(n_steps: int = N_STEPS) -> np.ndarray:
     return np.full((n_steps, 3), STIFFNESS_N_PER_M)
 
 
-def without_and_with(force_fn, *, n_steps: int = N_STEPS, gui: bool = False, **execute_kw):
-    """The study loop executed without and with the external force ``force_fn``, each in a freshly built world
-    (so that their difference is the force's effect alone, Appendix B.1.2); returns (ξ_nc, ξ_corr) records."""
+def without_and_with(force_fn, *, n_steps: int = N_STEPS, gui: bool = False, engine: str = DEFAULT_ENGINE,
+                     **execute_kw):
+    """The study loop executed without and with the external force ``force_fn``, each in a freshly built world of
+    ``engine`` (so that their difference is the force's effect alone, Appendix B.1.2); returns (ξ_nc, ξ_corr)
+    records."""
     ref = reference_trajectory(n_steps)
     records = []
     for fn in (None, force_fn):
-        with start_world(ref[0, :3], gui) as world:
+        with start_world(ref[0, :3], gui, engine) as world:
             records.append(execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW, force_fn=fn,
                                    **execute_kw))
     return tuple(records)
 
 
-def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: bool = False) -> dict[str, np.ndarray]:
-    """Run the loop ``repetitions`` times in a row in one world (each run starts where the last one ended, as on
-    the thesis's robot) and twice in freshly built worlds (the determinism floor)."""
+def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: bool = False,
+             engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
+    """Run the loop ``repetitions`` times in a row in one world of ``engine`` (each run starts where the last one
+    ended, as on the thesis's robot) and twice in freshly built worlds (the determinism floor)."""
     ref = reference_trajectory(n_steps)
     k = stiffness(n_steps)
-    with start_world(ref[0, :3], gui) as world:
+    with start_world(ref[0, :3], gui, engine) as world:
         runs = [execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW) for _ in range(repetitions)]
     rebuilt = []
     for _ in range(2):
-        with start_world(ref[0, :3], gui) as world:
+        with start_world(ref[0, :3], gui, engine) as world:
             rebuilt.append(execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW).pose)
     pose = np.stack([r.pose for r in runs])
     return {
@@ -107,12 +113,12 @@ def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: boo
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False,
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
         repetitions: int = REPETITIONS, n_steps: int = N_STEPS) -> Path:
     """Write ``<out_dir>/repeatability.h5`` (datasets t_s, reference, pose (R, N, 6), variance (N, 6),
-    rebuilt_max_abs_difference (6,)), drawn as Fig. B.1; return its path."""
-    data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui)
+    rebuilt_max_abs_difference (6,)), simulated in ``engine``, drawn as Fig. B.1; return its path."""
+    data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui, engine=engine)
     path = Path(out_dir) / "repeatability.h5"
-    config = {"study": "repeatability", "seed": seed, "repetitions": repetitions, "n_steps": n_steps,
+    config = {"study": "repeatability", "seed": seed, "engine": engine, "repetitions": repetitions, "n_steps": n_steps,
               "stiffness_n_per_m": STIFFNESS_N_PER_M, "start_m": START_M.tolist()}
     return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)
