@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import shutil
 from pathlib import Path
 
+import h5py
 import pandas as pd
 import pytest
 
@@ -72,14 +74,18 @@ def test_the_configurations_are_both_profiles_and_each_factor_switched_from_each
             assert names.index(config.base) < names.index(name)
 
 
-def test_inertia_is_switched_alone_in_both_directions():
-    for name, profile, value in (("default+inertia", "default", "unit"), ("thesis-inertia", "thesis", "robot")):
+@pytest.mark.parametrize("key, switched", [
+    ("controller.inertia", (("default+inertia", "default", "unit"), ("thesis-inertia", "thesis", "robot"))),
+    ("engine", (("default+engine", "default", "mujoco"), ("thesis+engine", "thesis", "mujoco"))),
+])
+def test_a_factor_is_switched_alone_from_each_profile(key, switched):
+    for name, profile, value in switched:
         base = {(t, lr): _flat(resolve_config(t, lr, profile=profile)) for t in TASKS for lr in LEARNERS}
         for cell, cfg in _resolved(name).items():
             flat = _flat(cfg)
-            assert flat["controller.inertia"] == value
-            assert base[cell]["controller.inertia"] != value
-            assert {k for k in flat if flat[k] != base[cell][k]} == {"controller.inertia"}, (name, cell)
+            assert flat[key] == value
+            assert base[cell][key] != value
+            assert {k for k in flat if flat[k] != base[cell][k]} == {key}, (name, cell)
 
 
 def test_every_configuration_is_its_profile_with_its_factors_typed_overrides():
@@ -210,8 +216,9 @@ def test_the_jackknife_finds_the_verdict_that_hangs_on_one_seed(tmp_path):
 
 TINY = ["--tasks", "push", "--learners", "ha-pastil,pastil", "--seeds", "0", "--rounds", "1",
         "--set", "task.duration_s=2.5", "--workers", "1"]
-#: Two configurations with runs of their own, and one (lift-z-rise, on Push) that borrows all of its profile's.
-CONFIGS = "default+inertia,default+lift-z-rise"
+#: Three configurations with runs of their own (the engine's on MuJoCo), and one (lift-z-rise, on Push) that
+#: borrows all of its profile's.
+CONFIGS = "default+inertia,default+lift-z-rise,default+engine"
 OUTPUTS = ("attribution.csv", "attribution_evidence.csv", "attribution_stability.csv", "final_costs.csv",
            "attribution.md", "attribution.png", "attribution.pdf")
 
@@ -236,20 +243,26 @@ def test_tiny_attribution_writes_its_table_and_resumes_without_running(tiny):
     out, printed, (runs, outputs) = tiny
     assert "configuration default: 2 runs (2 done" in printed
     assert "configuration default+inertia: 2 runs (2 done" in printed
-    assert "configuration default+lift-z-rise: 0 runs" in printed and "attribution: 3 configurations in" in printed
-    assert len(runs) == 4 and outputs["attribution.png"] and outputs["attribution.pdf"]
+    assert "configuration default+engine: 2 runs (2 done" in printed
+    assert "configuration default+lift-z-rise: 0 runs" in printed and "attribution: 4 configurations in" in printed
+    assert len(runs) == 6 and outputs["attribution.png"] and outputs["attribution.pdf"]
+    engines = {}
+    for path in runs:
+        with h5py.File(path) as f:
+            engines[path.relative_to(out).parts[0]] = json.loads(f.attrs["config"])["engine"]
+    assert engines == {"default": "pybullet", "default+inertia": "pybullet", "default+engine": "mujoco"}
     table = pd.read_csv(out / "attribution.csv", keep_default_na=False)
-    assert list(table.columns) == ["claim", "default", "default+inertia", "default+lift-z-rise", "flipped by",
-                                   "robustly flipped by", "undecided by"]
+    assert list(table.columns) == ["claim", "default", "default+inertia", "default+lift-z-rise", "default+engine",
+                                   "flipped by", "robustly flipped by", "undecided by"]
     # one seed: no jackknife
     assert set(pd.read_csv(out / "attribution_stability.csv").iloc[:, 1:].to_numpy().ravel()) == {"–"}
-    assert set(table.iloc[:, 1:4].to_numpy().ravel()) <= set(attribution_analysis.VERDICTS.values())
+    assert set(table.iloc[:, 1:5].to_numpy().ravel()) <= set(attribution_analysis.VERDICTS.values())
     # the lift-z-rise column is its profile's runs, so it agrees with it everywhere
     assert (table["default+lift-z-rise"] == table["default"]).all()
     assert "default+lift-z-rise" not in " ".join(table["flipped by"])
     costs = pd.read_csv(out / "final_costs.csv")
     assert set(zip(costs.configuration, costs.learner)) == {(c, lr) for c in ("default", "default+inertia",
-                                                                              "default+lift-z-rise")
+                                                                              "default+lift-z-rise", "default+engine")
                                                            for lr in ("ha-pastil", "pastil")}
     assert "| default+lift-z-rise | the default profile with lift-z-rise" in outputs["attribution.md"].decode()
 
@@ -279,7 +292,7 @@ def test_analysis_alone_reads_the_folders_and_marks_a_flip(tiny, tmp_path, monke
     monkeypatch.setattr(attribution_analysis, "jackknife", fabricated)
     assert main(["attribution", "--out", str(out), "--analyse-only"]) == 0
     assert all((out / name).is_file() for name in OUTPUTS)
-    assert sorted(inertia_runs) == [False, False, True]
+    assert sorted(inertia_runs) == [False, False, False, True]
     table = pd.read_csv(out / "attribution.csv", keep_default_na=False)
     assert list(table["flipped by"]) == ["default+inertia", ""]
     assert list(table["robustly flipped by"]) == ["default+inertia", ""]  # both sides reached by 3 of 3 subsets

@@ -161,6 +161,10 @@ FACTORS: dict[str, Factor] = {f.name: f for f in (
            silence=True),
     Factor("separate-rates", "PASTIL and HA-PASTIL share one tuned (alpha, beta) (both) | each its own best",
            thesis={}, ours={}, departure=False, by_profile=SEPARATE_RATES),
+    # the thesis ran Gazebo with ODE, neither engine: the second engine is measured from both profiles, so that a
+    # verdict that hangs on Bullet's contacts is seen to (issue 25)
+    Factor("engine", "physics engine: PyBullet, the reference of every table (both) | MuJoCo (the thesis ran "
+           "Gazebo with ODE)", thesis={"engine": "mujoco"}, ours={}, departure=False),
     # the silences' other values, swept around the thesis profile (its own values: 1 ms, pydmps's dt 0.01, the
     # ideal loop); the rate keeps learning at 100 Hz, and pydmps's dt carries the rates mapped to its grid
     _around_thesis("rate-0.5ms", "control and physics rate 2 kHz (the thesis names none)",
