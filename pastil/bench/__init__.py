@@ -1,7 +1,9 @@
 """``pastil bench``: speed measured as ratios within one run, never as a timed test.
 
 Each entry of :data:`BENCHMARKS` names a module whose ``measure(repeats) -> dict[str, float]`` returns named
-figures (``*_us``, ``*_ms``, ``*_s``, ratios, sizes). Medians over interleaved repeats are each module's job.
+figures (``*_us``, ``*_ms``, ``*_s``, ratios, sizes). Medians over interleaved repeats are each module's job. A
+group that measures every installed engine (``controller``, ``run``) gives them side by side
+(:func:`side_by_side`).
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import importlib
 import json
 
 from pastil.errors import ConfigError
+from pastil.sim.engines import DEFAULT_ENGINE
 
 #: Benchmark group -> module providing ``measure(repeats: int) -> dict[str, float]``.
 BENCHMARKS: dict[str, str] = {
@@ -21,6 +24,20 @@ BENCHMARKS: dict[str, str] = {
 }
 #: Groups that take minutes: measured only when named (``pastil bench --only sweep``).
 OPT_IN = {"sweep"}
+
+
+def side_by_side(by_engine: dict[str, dict[str, float]], compared: tuple[str, ...]) -> dict[str, float]:
+    """Each engine's figures in one dict: the reference engine's under their own names (those the bench had before
+    it measured a second engine), every other's prefixed with its name (``mujoco_bare_step_us``), and for each
+    figure of ``compared`` the reference's over the other's (``bare_step_us_pybullet_over_mujoco``: how many times
+    the other is faster, measured in the same run on the same cores)."""
+    reference = by_engine[DEFAULT_ENGINE]
+    figures = dict(reference)
+    for engine, own in by_engine.items():
+        if engine != DEFAULT_ENGINE:
+            figures |= {f"{engine}_{k}": v for k, v in own.items()}
+            figures |= {f"{k}_{DEFAULT_ENGINE}_over_{engine}": reference[k] / own[k] for k in compared}
+    return figures
 
 
 def measure(groups: list[str] | None = None, repeats: int = 5) -> dict[str, float]:

@@ -3,7 +3,7 @@
 Scene: the Panda in a task pose over a table with a box resting on it. ``bare_step_us`` is ``World.step`` with zero
 torque (the arm falls freely; the window is short enough that it touches nothing); ``controlled_step_us`` is a full
 step of :func:`pastil.episode.execute` (state read, dynamics, control law, torque command, an oracle force, step).
-Medians over interleaved repeats, each in a freshly built world.
+Medians over interleaved repeats, each in a freshly built world, on every installed engine side by side.
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ import time
 
 import numpy as np
 
+from pastil.bench import side_by_side
 from pastil.episode import execute
 from pastil.sim import panda
+from pastil.sim.engines import installed_engines
 from pastil.studies.repeatability import start_world
 
 N_STEPS = 1000
@@ -22,18 +24,18 @@ BARE_WINDOW = 100
 POSITION_M = np.array([0.5, 0.0, 0.45])
 
 
-def _scene():
-    """The bench world and its table's body id."""
-    world = start_world(POSITION_M)
+def _scene(engine: str):
+    """The bench world of ``engine`` and its table's body id."""
+    world = start_world(POSITION_M, engine=engine)
     table = world.add_box([0.3, 0.4, 0.1], [0.6, 0.0, 0.1], 0.0, fixed=True)
     world.add_box([0.03, 0.03, 0.03], [0.6, 0.0, 0.231], 0.5)
     return world, table
 
 
-def _bare_us() -> float:
+def _bare_us(engine: str) -> float:
     # Zero torque lets the arm fall; 0.1 s windows from rest keep it clear of the table (it falls onto it later,
     # and contacts would inflate the bare cost).
-    world, table = _scene()
+    world, table = _scene(engine)
     with world:
         q0 = world.state().q
         zero = np.zeros(7)
@@ -49,8 +51,8 @@ def _bare_us() -> float:
         return elapsed / (N_STEPS // BARE_WINDOW * BARE_WINDOW) * 1e6
 
 
-def _controlled_us() -> float:
-    world, _table = _scene()
+def _controlled_us(engine: str) -> float:
+    world, _table = _scene(engine)
     with world:
         x0 = np.r_[world.state().ee_pos, 0.0, 0.0, 0.0]
         ref = np.tile(x0, (N_STEPS, 1)) + np.linspace(0, 0.05, N_STEPS)[:, None] * np.r_[1, 0, -1, 0, 0, 0]
@@ -66,16 +68,22 @@ def _controlled_us() -> float:
 
 
 def measure(repeats: int = 5) -> dict[str, float]:
-    """Median µs per bare and per controlled step, their ratio and the controlled loop's real-time factor."""
-    bare, controlled = [], []
+    """Median µs per bare and per controlled step, their ratio and the controlled loop's real-time factor, of every
+    installed engine (:func:`pastil.bench.side_by_side`), the engines interleaved within each repeat."""
+    engines = installed_engines()
+    bare = {engine: [] for engine in engines}
+    controlled = {engine: [] for engine in engines}
     for _ in range(max(1, repeats)):
-        bare.append(_bare_us())
-        controlled.append(_controlled_us())
-    bare_us = statistics.median(bare)
-    controlled_us = statistics.median(controlled)
-    return {
-        "bare_step_us": bare_us,
-        "controlled_step_us": controlled_us,
-        "controller_overhead_ratio": controlled_us / bare_us,
-        "realtime_factor": 1e3 / controlled_us,
-    }
+        for engine in engines:
+            bare[engine].append(_bare_us(engine))
+            controlled[engine].append(_controlled_us(engine))
+    by_engine = {}
+    for engine in engines:
+        bare_us, controlled_us = statistics.median(bare[engine]), statistics.median(controlled[engine])
+        by_engine[engine] = {
+            "bare_step_us": bare_us,
+            "controlled_step_us": controlled_us,
+            "controller_overhead_ratio": controlled_us / bare_us,
+            "realtime_factor": 1e3 / controlled_us,
+        }
+    return side_by_side(by_engine, ("bare_step_us", "controlled_step_us"))

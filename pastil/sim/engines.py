@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import importlib.util
 
 from pastil.errors import ConfigError
 from pastil.sim.protocol import World
@@ -36,6 +37,11 @@ def check_gui_engine(engine: str, needed_by: str) -> None:
     if engine != GUI_ENGINE:
         raise ConfigError(f"{needed_by} shows {GUI_ENGINE}'s world only; run it with engine={GUI_ENGINE} "
                           f"(got engine={engine})")
+
+
+def installed_engines() -> tuple[str, ...]:
+    """The engines of :data:`ENGINES` whose package is installed (none is imported), the reference engine first."""
+    return tuple(e for e in ENGINES if e == DEFAULT_ENGINE or importlib.util.find_spec(e) is not None)
 
 
 def engine_version(engine: str) -> str:
