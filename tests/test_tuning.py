@@ -1,6 +1,7 @@
 """The tuning procedure: the shared grid of the rule learners, the baselines' own candidates, the seeds, the
 profile, and the choice of the best candidate (no simulation: the per-run scorer is replaced by a fake)."""
 
+import importlib.util
 from types import SimpleNamespace
 
 import numpy as np
@@ -248,3 +249,16 @@ def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments(
     # stiffness rates a tenth of ours (raw increments sum ~10 samples per feature), position rates ~70 times
     assert sorted({c["alpha_n_per_m2"] for c in grid["pastil"]}) == [25.0, 50.0, 100.0, 200.0, 400.0]
     assert sorted({c["beta"] for c in grid["pastil"]}) == [25.0, 75.0, 225.0]
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="MuJoCo is not installed")
+def test_a_tuning_run_takes_the_engine_as_any_set_and_its_row_names_it():
+    """``pastil tune --set engine=mujoco``: the engine reaches the run (its round-0 cost is MuJoCo's, not
+    PyBullet's) and the row's ``engine`` column names it."""
+    smoke = ("task.duration_s=2.5",)
+    rows = {engine: tuning.score_run(tuning.Job("pastil", 0, CANDIDATES["pastil"][0], "push", 1000,
+                                                assignments=(*smoke, f"engine={engine}"), rounds=1))
+            for engine in ("pybullet", "mujoco")}
+    assert rows["mujoco"]["engine"] == "mujoco" and not rows["mujoco"]["failure"]
+    assert np.isfinite(rows["mujoco"]["relative_final_cost"])
+    assert rows["mujoco"]["round0_cost"] != rows["pybullet"]["round0_cost"]

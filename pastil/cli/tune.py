@@ -32,7 +32,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     tune.add_argument("--rounds", type=int,
                       help="correction rounds of every run, an integer >= 1 (default: the task's)")
     tune.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                      help="override one setting of every run (not one a candidate sets), e.g. task.duration_s=2.5")
+                      help="override one setting of every run (not one a candidate sets), e.g. task.duration_s=2.5 "
+                           "or engine=mujoco (tuning.csv then has its column)")
     tune.add_argument("--out", type=Path, default=DEFAULT_OUT / "tuning",
                       help=out_help("output folder", DEFAULT_OUT / "tuning"))
     tune.set_defaults(func=main)
