@@ -3,6 +3,7 @@
 import importlib.metadata
 import importlib.util
 import json
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -136,3 +137,23 @@ def test_another_engine_is_refused_in_one_line_with_the_gui_and_by_a_study_that_
     with pytest.raises(ConfigError, match="unknown engine 'bullet'"):
         run_study("impulse", tmp_path, engine="bullet")
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_study_all_runs_every_study_on_pybullet_and_those_that_simulate_the_arm_on_another_engine(
+        engine, tmp_path, monkeypatch, capsys):
+    import analysis.figures
+    import pastil.studies
+
+    ran = []
+
+    def run_study(name, out_dir, **kw):
+        ran.append((name, kw["engine"]))
+        return Path(out_dir) / f"{name}.h5"
+
+    monkeypatch.setattr(pastil.studies, "run_study", run_study)
+    monkeypatch.setattr(analysis.figures, "study_figures", lambda path, out_dir: [])
+    assert main(["study", "all", "--engine", engine, "--out", str(tmp_path)]) == 0
+    expected = pastil.studies.STUDIES if engine == "pybullet" else pastil.studies.SIMULATED
+    assert ran == [(name, engine) for name in pastil.studies.STUDIES if name in expected]
+    assert len(ran) == (7 if engine == "pybullet" else 4)
