@@ -18,6 +18,7 @@ from pastil.config.run_config import resolve_config
 from pastil.errors import ConfigError
 from pastil.io.consistency import same_config
 from pastil.run import RunHooks, run_to_file
+from test_sweep import _content
 
 needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None,
                                   reason="MuJoCo is not installed (pip install 'pastil[mujoco]')")
@@ -65,21 +66,6 @@ def _run(out, *extra):
     return subprocess.run([sys.executable, "-m", "pastil", "run", "push", "--learner", "ha-pastil", "--rounds", "1",
                            "--set", "task.duration_s=2.5", "--out", str(out), *extra],
                           capture_output=True, text=True, timeout=300)
-
-
-def _content(path) -> dict:
-    """Every dataset and attribute of a run file, but its creation time."""
-    items = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                items[name] = obj[()]
-            for key, value in obj.attrs.items():
-                items[f"{name}@{key}"] = value
-        visit("/", f)
-        f.visititems(visit)
-    items.pop("/@created_utc")
-    return items
 
 
 @needs_mujoco
