@@ -117,18 +117,23 @@ def display_problem() -> str | None:
         return problem
 
 
-def _no_display(problem: str, needed_by: str, advice: str) -> NoDisplayError:
-    return NoDisplayError(f"no display for {needed_by}: {problem} ({advice})")
-
-
 _GUI_ADVICE = "run it under xvfb-run, or without --gui"
 
 
-def require_display(needed_by: str = "--gui", advice: str = _GUI_ADVICE) -> None:
+@contextlib.contextmanager
+def displayed(needed_by: str = "--gui", advice: str = _GUI_ADVICE):
     """Raise :class:`pastil.errors.NoDisplayError` (one line, at once) when the GUI cannot open here, naming what
-    ``needed_by`` it and the ``advice``."""
-    if problem := display_problem():
-        raise _no_display(problem, needed_by, advice)
+    ``needed_by`` it and the ``advice``; else hold the display open for the block (:func:`_display_held`)."""
+    with _display_held() as problem:
+        if problem:
+            raise NoDisplayError(f"no display for {needed_by}: {problem} ({advice})")
+        yield
+
+
+def require_display(needed_by: str = "--gui", advice: str = _GUI_ADVICE) -> None:
+    """:func:`displayed`'s check alone, before any work."""
+    with displayed(needed_by, advice):
+        pass
 
 
 class Camera(NamedTuple):
@@ -166,9 +171,7 @@ class GuiWindow:
     """
 
     def __init__(self):
-        with _display_held() as problem:  # held until PyBullet's own connection is made
-            if problem:
-                raise _no_display(problem, "--gui", _GUI_ADVICE)
+        with displayed():  # held until PyBullet's own connection is made
             self.client = p.connect(p.GUI)
         for flag in (p.COV_ENABLE_GUI, p.COV_ENABLE_MOUSE_PICKING):
             p.configureDebugVisualizer(flag, 0, physicsClientId=self.client)
