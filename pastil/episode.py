@@ -13,6 +13,7 @@ arithmetic on these 6- and 7-vectors.
 from __future__ import annotations
 
 import math
+from operator import mul, truediv
 from typing import Callable, Mapping
 
 import numpy as np
@@ -61,26 +62,28 @@ class SafetyMonitor:
     rated limit; the torques at their limits for longer than ``max_saturation_s``. It also keeps the largest
     speed and torque ratios of the episode.
 
-    Each check is one reduction on the fast path (NaN propagates through it, so it catches non-finite values
-    too); the reason is worked out only when it fails.
+    The checks run on Python floats (the 7 ratios, their max and their sum: about a fifth of the time of the numpy
+    reductions on these 7-vectors, and the same ratios to the bit); the sum is finite only when every ratio is, so
+    a non-finite input is caught as well. The reason is worked out only when a check fails.
     """
 
     def __init__(self, controller: ControllerConfig, dt_s: float):
         self.controller = controller
-        self._inv_speed_limit = 1.0 / panda.VELOCITY_LIMITS_RAD_S
+        self._inv_speed_limit = (1.0 / panda.VELOCITY_LIMITS_RAD_S).tolist()
         self._tau_limit = panda.TORQUE_LIMITS_NM
+        self._tau_limit_list = panda.TORQUE_LIMITS_NM.tolist()
         self._max_speed = controller.max_joint_speed_ratio
         limit_s = controller.max_saturation_s
-        self._max_saturated_steps = np.inf if limit_s is None else limit_s / dt_s
+        self._max_saturated_steps = math.inf if limit_s is None else limit_s / dt_s
         self._saturated_steps = 0
         self.max_joint_speed_ratio = 0.0
         self.max_torque_ratio = 0.0
 
     def check_speed(self, dq: np.ndarray, t_s: float) -> None:
         """Refuse joint velocities ``dq`` (7,) rad/s at ``t_s`` beyond the limit, or not finite."""
-        # np.maximum.reduce rather than .max(): the latter's Python wrapper costs ~0.7 us a call here
-        ratio = np.maximum.reduce(np.abs(dq) * self._inv_speed_limit)
-        if not ratio <= self._max_speed:
+        ratios = list(map(mul, map(abs, dq.tolist()), self._inv_speed_limit))
+        ratio = max(ratios)
+        if not (ratio <= self._max_speed and sum(ratios) < math.inf):
             if not np.all(np.isfinite(dq)):
                 raise UnstableSimulationError("non-finite joint velocity", t_s)
             speed, limit = np.abs(dq), panda.VELOCITY_LIMITS_RAD_S * self._max_speed
@@ -92,11 +95,12 @@ class SafetyMonitor:
     def limit_torque(self, tau: np.ndarray, t_s: float) -> np.ndarray:
         """``tau`` (7,) N·m clamped to the rated torques (the clamp runs only when some torque reaches them);
         refuse a non-finite command, or one saturated for too long."""
-        ratio = np.maximum.reduce(np.abs(tau) / self._tau_limit)
-        if ratio < 1.0:
+        ratios = list(map(truediv, map(abs, tau.tolist()), self._tau_limit_list))
+        ratio = max(ratios)
+        if ratio < 1.0 and sum(ratios) < math.inf:
             self._saturated_steps = 0
         else:
-            if not ratio < np.inf:
+            if not sum(ratios) < math.inf:
                 raise UnstableSimulationError("non-finite torque command (state or model not finite)", t_s)
             tau = clamp_torque(tau, self._tau_limit)
             ratio = 1.0
@@ -149,11 +153,13 @@ class EpisodeLog:
         )
 
 
-def _teacher_force(force_fn, t_s: float, state: RobotState) -> np.ndarray:
+def _teacher_force(force_fn, t_s: float, state: RobotState) -> tuple[np.ndarray, list[float]]:
+    """The teacher's force now, (3,) N, as an array (logged) and as Python floats (applied), checked."""
     force = np.asarray(force_fn(t_s, state.ee_pos, state.ee_twist[:3]), dtype=float)
-    if force.shape != (3,) or not all(map(math.isfinite, force.tolist())):
+    values = force.tolist()
+    if force.shape != (3,) or not all(map(math.isfinite, values)):
         raise ValueError(f"force_fn: expected a finite force of shape (3,), got {force!r}")
-    return force
+    return force, values
 
 
 def execute(
@@ -246,8 +252,8 @@ def execute(
         if link is not None:
             tau = link.applied(k)
         if force_fn is not None:
-            force = _teacher_force(force_fn, t_s, state)
-            world.apply_end_effector_force(force.tolist())
+            force, values = _teacher_force(force_fn, t_s, state)
+            world.apply_end_effector_force(values)
         if k % log_every == 0:
             log.record(k // log_every, state, tau, force, world)
         step(tau)

@@ -9,6 +9,13 @@ The mass change's ``changeDynamics`` counts as ``build``. The physics step is al
 taken in: free, or with the robot touching the cube (from each of the scene's ``contact_start`` events to its
 ``contact_end``), because contacts, not the controller, are what makes a Push step cost more than the bare step of
 ``pastil bench --only controller``.
+
+Python's own share of a step (``profile_python_us``, and ``mujoco_profile_python_us`` beside it on MuJoCo) is measured
+on every installed engine by replay: the execution runs once on the engine with every call to its world recorded,
+then again against a world that returns the recorded results in turn (:class:`Replay`). The second run is the same
+execution, bit for bit, without the engine and without the world's own wrapping of it: the episode loop, the
+control law, the safety checks, the teacher, the scene's watchers and the log. A step in the real loop costs more
+than the engine's calls plus this share, since the engine's work evicts the loop's code and data from the caches.
 """
 
 from __future__ import annotations
@@ -19,6 +26,9 @@ import time
 
 import numpy as np
 import pybullet
+
+from pastil.bench import side_by_side
+from pastil.sim.engines import DEFAULT_ENGINE, installed_engines, world_class
 
 #: The timed PyBullet calls, by the part of a step they belong to.
 PARTS: dict[str, tuple[str, ...]] = {
@@ -60,20 +70,92 @@ def _timed_pybullet(spent: dict[str, list[float]]):
             setattr(pybullet, name, function)
 
 
-def push_demonstration():
-    """A Push execution of the demonstration with the oracle, as a run's round 0 makes it, ready to run:
-    ``(cfg, execute)``, ``execute()`` running it in a fresh world and returning its record."""
+def push_execution(engine: str = DEFAULT_ENGINE):
+    """The Push execution of the demonstration with the oracle, as a run's round 0 makes it on ``engine``:
+    ``(cfg, task, reference, stiffness, draws, oracle)``."""
     from pastil.config.run_config import check_log_rate, resolve_config
     from pastil.policy import Policy
-    from pastil.run import execute_task
     from pastil.tasks import make_task
 
-    cfg = resolve_config("push", "ha-pastil")
+    cfg = resolve_config("push", "ha-pastil", assignments=[f"engine={engine}"])
     task = make_task("push", cfg.task)
     t = np.arange(int(round(task.config.duration_s / cfg.control_dt_s))) * cfg.control_dt_s
     policy = Policy.from_demonstration(*task.demonstration(rate_hz=check_log_rate(cfg)), config=cfg.policy)
-    reference, stiffness = policy.rollout(t), policy.stiffness(t)
-    return cfg, lambda: execute_task(task, reference, stiffness, {"mass_kg": 2.5}, task.oracle(0), cfg)
+    return cfg, task, policy.rollout(t), policy.stiffness(t), {"mass_kg": 2.5}, task.oracle(0)
+
+
+def push_demonstration():
+    """:func:`push_execution` on PyBullet, ready to run: ``(cfg, execute)``, ``execute()`` running it in a fresh
+    world and returning its record."""
+    from pastil.run import execute_task
+
+    cfg, task, reference, stiffness, draws, oracle = push_execution()
+    return cfg, lambda: execute_task(task, reference, stiffness, draws, oracle, cfg)
+
+
+class Recording:
+    """A world passing every call on to ``world`` and appending each result to ``results``, in order."""
+
+    def __init__(self, world, results: list):
+        self._world, self._results = world, results
+
+    def __getattr__(self, name):
+        attribute = getattr(self._world, name)
+        if not callable(attribute):
+            return attribute
+
+        def recorded(*args, **kwargs):
+            result = attribute(*args, **kwargs)
+            self._results.append(result)
+            return result
+        return recorded
+
+
+class Replay:
+    """A world without an engine: each call to one of ``world``'s methods returns the next of ``results`` (a
+    :class:`Recording`'s), whatever its arguments; ``world``'s other attributes (``dt_s``, ``robot``) are copied.
+    Set as instance attributes, so that a call costs what a call to a world's bound method does."""
+
+    def __init__(self, world, results: list):
+        next_result = iter(results).__next__
+
+        def call(*args, **kwargs):
+            return next_result()
+        for name in dir(world):
+            if not name.startswith("_"):
+                is_method = callable(getattr(type(world), name, None))
+                setattr(self, name, call if is_method else getattr(world, name))
+
+
+def _execute(world, task, reference, stiffness, draws, oracle, cfg):
+    """Execute in ``world`` (any object behaving as one) the scene ``task`` builds in a fresh world of ``cfg``'s
+    engine, as :func:`pastil.run.execute_task` does; return the record and the seconds of CPU the execution took."""
+    from pastil.episode import execute
+
+    with world_class(cfg.engine)(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model,
+                                 box_friction=cfg.contact_friction) as built:
+        scene = task.build(built, draws)
+        world = built if world is None else world(built)
+        start = time.process_time()
+        record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
+                         force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=cfg.log_every,
+                         controller=cfg.controller, stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
+                         command_rng=np.random.default_rng(0))
+        return record, time.process_time() - start
+
+
+def python_share(engine: str) -> dict[str, float]:
+    """``profile_cpu_step_us`` and ``profile_python_us`` of the Push execution on ``engine``: the µs of CPU per
+    control step of the execution on the engine, and of its replay against a :class:`Replay` of its world's results (the
+    replay checked to give the same poses and events)."""
+    cfg, *execution = push_execution(engine)
+    n_steps = execution[1].shape[0]
+    results: list = []
+    recorded, step_s = _execute(lambda world: Recording(world, results), *execution, cfg)
+    replayed, python_s = _execute(lambda world: Replay(world, results), *execution, cfg)
+    if not np.array_equal(recorded.pose, replayed.pose):
+        raise RuntimeError("the replayed execution differs from the recorded one: the loop is not deterministic")
+    return {"profile_cpu_step_us": step_s / n_steps * 1e6, "profile_python_us": python_s / n_steps * 1e6}
 
 
 def _profile_once() -> dict[str, float]:
@@ -100,7 +182,18 @@ def _profile_once() -> dict[str, float]:
 
 
 def measure(repeats: int) -> dict[str, float]:
-    """Medians over ``repeats`` profiled Push executions (each in its own world) of the µs per control step of each
-    part of :data:`PARTS`, the rest, the whole step, and the physics step free and in contact."""
-    runs = [_profile_once() for _ in range(max(1, repeats))]
-    return {key: statistics.median(run[key] for run in runs) for key in runs[0]}
+    """Medians over ``repeats`` profiled Push executions on PyBullet (each in its own world) of the µs per control step
+    of each part of :data:`PARTS`, the rest, the whole step, and the physics step free and in contact; and on every
+    installed engine (interleaved within each repeat, side by side: :func:`pastil.bench.side_by_side`) the CPU µs of
+    a step and Python's share of it (:func:`python_share`)."""
+    engines = installed_engines()
+    runs, shares = [], {engine: [] for engine in engines}
+    for _ in range(max(1, repeats)):
+        runs.append(_profile_once())
+        for engine in engines:
+            shares[engine].append(python_share(engine))
+    by_engine = {engine: {key: statistics.median(share[key] for share in shares[engine]) for key in shares[engine][0]}
+                 for engine in engines}
+    by_engine[DEFAULT_ENGINE] = {key: statistics.median(run[key] for run in runs) for key in runs[0]} \
+        | by_engine[DEFAULT_ENGINE]
+    return side_by_side(by_engine, ("profile_cpu_step_us", "profile_python_us"))

@@ -22,6 +22,7 @@ damping design) and the dynamically consistent nullspace projector is Nᵀ = I �
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
@@ -181,9 +182,10 @@ def robot_inertia_wrench(model: TaskModel, spring: np.ndarray, k_sqrt: np.ndarra
     """K_M = Λ (ours): Λ v̇_d + D Δv + sat(K Δx), the translational spring force capped in norm."""
     cap = gains.max_spring_force_n
     if cap is not None:
-        f2 = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]
+        x, y, z = spring.tolist()[:3]  # Python floats: the same products as numpy's scalars, at a fifth of the cost
+        f2 = x * x + y * y + z * z
         if f2 > cap * cap:
-            spring[:3] *= cap / np.sqrt(f2)
+            spring[:3] *= cap / math.sqrt(f2)
     # D Δv = ζ (Λ^½ (K^½ Δv) + K^½ (Λ^½ Δv)) without forming D (the same D as damping_matrix, tested): the law runs
     # every 1 ms step on 6-vectors, where each numpy call costs more than its arithmetic, so it uses few calls and
     # ``.dot`` (half the overhead of ``@`` at this size).

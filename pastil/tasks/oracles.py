@@ -52,6 +52,12 @@ class PDGains:
             raise ConfigError(f"oracle axes must be three booleans (x, y, z), got {self.axes!r}")
 
 
+def _floats(vector):
+    """An array's elements as Python floats (arithmetic on numpy scalars costs several times more); other
+    sequences as they are."""
+    return vector.tolist() if isinstance(vector, np.ndarray) else vector
+
+
 def pd_force(gains: PDGains, target_m, target_vel_m_per_s, pos_m, vel_m_per_s) -> np.ndarray:
     """Saturated PD force toward a (moving) target on the selected axes.
 
@@ -65,6 +71,7 @@ def pd_force(gains: PDGains, target_m, target_vel_m_per_s, pos_m, vel_m_per_s) -
     force_n : ndarray, shape (3,)
     """
     k, d = gains.stiffness_n_per_m, gains.damping_n_s_per_m
+    target_m, target_vel_m_per_s, pos_m, vel_m_per_s = map(_floats, (target_m, target_vel_m_per_s, pos_m, vel_m_per_s))
     f = [k * (target_m[i] - pos_m[i]) + d * (target_vel_m_per_s[i] - vel_m_per_s[i]) if gains.axes[i] else 0.0
          for i in range(3)]
     norm = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
