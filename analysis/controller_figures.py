@@ -18,11 +18,14 @@ def _read(path: Path) -> dict[str, np.ndarray]:
     return read_study(path, MAX_SCHEMA_VERSION).arrays
 
 
-def engine_note(path: Path) -> str:
-    """What a figure's title adds to say which engine drew it: nothing for the reference engine (so that its
-    figures stay as they were), else `` (engine: NAME)``."""
-    engine = read_study(path, MAX_SCHEMA_VERSION).engine
-    return "" if engine == DEFAULT_ENGINE else f" (engine: {engine})"
+def setup_note(path: Path) -> str:
+    """What a figure's title adds to say which engine and profile drew it: nothing for the reference engine under
+    our profile (so that those figures stay as they were), else e.g. `` (engine: mujoco)``, `` (profile: thesis)``
+    or `` (engine: mujoco, profile: thesis)``."""
+    study = read_study(path, MAX_SCHEMA_VERSION)
+    parts = [f"{name}: {value}" for name, value, own in (("engine", study.engine, DEFAULT_ENGINE),
+                                                           ("profile", study.profile, "default")) if value != own]
+    return f" ({', '.join(parts)})" if parts else ""
 
 
 def _six_panels(title: str):
@@ -36,7 +39,7 @@ def fig_B_1(path: Path, out_dir: Path) -> list[Path]:
     style.setup()
     d = _read(path)
     motion = np.ptp(d["reference"], axis=0)
-    fig, axes = _six_panels(f"Variance over {d['pose'].shape[0]} executions of one trajectory{engine_note(path)}")
+    fig, axes = _six_panels(f"Variance over {d['pose'].shape[0]} executions of one trajectory{setup_note(path)}")
     for i, ax in enumerate(axes):
         ax.semilogy(d["t_s"], np.maximum(d["variance"][:, i], 1e-30))
         unit = "m²" if i < 3 else "rad²"
@@ -51,7 +54,7 @@ def fig_B_2(path: Path, out_dir: Path) -> list[Path]:
     """Fig. B.2: ξ_corr − ξ_nc for all six DOFs after a single impulse along X."""
     style.setup()
     d = _read(path)
-    fig, axes = _six_panels(f"Extracted correction of a 500 N, 0.05 s push along X{engine_note(path)}")
+    fig, axes = _six_panels(f"Extracted correction of a 500 N, 0.05 s push along X{setup_note(path)}")
     active = np.flatnonzero(np.abs(d["force_n"][:, 0]) > 0)
     for i, ax in enumerate(axes):
         ax.plot(d["t_s"], d["difference"][:, i])
@@ -70,7 +73,7 @@ def fig_B_3(path: Path, out_dir: Path) -> list[Path]:
     d = _read(path)
     target = d["target_m"]
     fig, axes = plt.subplots(1, 4, figsize=(12, 3.2))
-    if note := engine_note(path):  # the reference engine's figure has no title of its own
+    if note := setup_note(path):  # the reference engine's figure under our profile has no title of its own
         fig.suptitle(f"A PD oracle pulling toward a point{note}")
     for i, ax in enumerate(axes[:3]):
         for key, label in (("xi_ref", "ξ_ref"), ("xi_nc", "ξ_nc"), ("xi_corr", "ξ_corr")):
@@ -115,7 +118,7 @@ def _fig_interaction(path: Path, out_dir: Path, pose: int, name: str) -> list[Pa
         ax.axvline(f_line, color="k", ls=":", lw=0.8)
         ax.text(f_line, ax.get_ylim()[1] * 0.95, label, rotation=90, va="top", ha="right", fontsize=7)
     pos = d["pose_position_m"][pose]
-    ax.set_title(f"Pose {pose + 1}: control frame at {np.round(pos, 2).tolist()} m, push along −Z{engine_note(path)}")
+    ax.set_title(f"Pose {pose + 1}: control frame at {np.round(pos, 2).tolist()} m, push along −Z{setup_note(path)}")
     ax.set_xlabel("force [N]")
     ax.set_ylabel("maximum deviation [m]")
     ax.legend(fontsize=7)

@@ -52,6 +52,7 @@ def reproduction(tmp_path_factory):
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not printed_file.is_file():  # written last: a reproduction that failed is made again, and fails again
             _coarse_interaction_forces(out / "studies")
+            _coarse_interaction_forces(out / "profile-thesis" / "studies", profile="thesis")
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
                 reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
@@ -68,13 +69,16 @@ SMOKE_FORCES_N = (1.0, 50.0, 297.0, 500.0)
 SMOKE_STIFFNESS_N_PER_M = (50.0, 500.0, 1500.0, 2000.0)
 
 
-def _coarse_interaction_forces(studies):
-    """The interaction-force study on :data:`SMOKE_FORCES_N` x :data:`SMOKE_STIFFNESS_N_PER_M`, and its figures, in
-    ``studies``: the reproduction keeps a complete study file (as after an interrupted run) and draws the rest."""
+def _coarse_interaction_forces(studies, profile: str = "default"):
+    """The interaction-force study on :data:`SMOKE_FORCES_N` x :data:`SMOKE_STIFFNESS_N_PER_M` under ``profile``, and
+    its figures, in ``studies``: the reproduction keeps a complete study file (as after an interrupted run) and draws
+    the rest."""
     from analysis.figures import study_figures
     from pastil.studies import interaction_forces
+    from pastil.studies.setup import StudySetup
 
-    path = interaction_forces.run(studies, forces_n=SMOKE_FORCES_N, stiffness_n_per_m=SMOKE_STIFFNESS_N_PER_M)
+    path = interaction_forces.run(studies, forces_n=SMOKE_FORCES_N, stiffness_n_per_m=SMOKE_STIFFNESS_N_PER_M,
+                                  setup=StudySetup(profile=profile))
     study_figures(path, studies / "figures")
 
 

@@ -20,11 +20,13 @@ import pytest
 from scipy import stats
 
 from analysis.catalog import FIGURES, GALLERY, TABLES, expected_files
+from analysis.controller_figures import setup_note
 from conftest import SMOKE_ROUNDS
 from pastil._util.writing import remove_stale_partials
 from pastil.cli import main
-from pastil.dataset import study_name
+from pastil.dataset import read_study, study_name
 from pastil.experiments.reproduce import reproduce
+from pastil.studies import SIMULATED
 
 #: Simulates whole runs or sweeps: the full tier only (`make test`), not `make test-fast`.
 pytestmark = pytest.mark.slow
@@ -117,12 +119,14 @@ def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproducti
     # on a copy, times of modification included: other tests read the reproduction meanwhile
     out = Path(shutil.copytree(reproduction[0], tmp_path / "reproduction"))
     before = {p: p.read_bytes() for p in expected_files(out)}
-    mtimes = {p: p.stat().st_mtime_ns for p in list((out / "runs").glob("*.h5")) + list((out / "studies").glob("*.h5"))}
+    mtimes = {p: p.stat().st_mtime_ns for p in [*out.glob("runs/*.h5"), *out.glob("studies/*.h5"),
+                                                 *out.glob("profile-thesis/studies/*.h5")]}
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
     text = printed.getvalue()
-    assert text.count("  kept ") == len({e.source for e in GALLERY} - {"runs"})
+    # every study, and those that simulate the arm once more under the thesis profile
+    assert text.count("  kept ") == len({e.source for e in GALLERY} - {"runs"}) + len(SIMULATED) == 11
     assert "0 done, 30 skipped" in text, text
     assert {p: p.stat().st_mtime_ns for p in mtimes} == mtimes
     assert {p: p.read_bytes() for p in before} == before
@@ -156,6 +160,14 @@ def test_the_thesis_profile_is_reproduced_beside_ours_with_its_own_tables_and_cl
     assert printed.count("the scorecard: the thesis's qualitative claims") == 2
     assert (thesis / "tables" / "scorecard.md").is_file()
     assert "== profile default ==" in printed and "== profile thesis ==" in printed
+    # the studies that simulate the arm, under the thesis's law and robot, their figures saying so
+    assert sorted(p.stem for p in (thesis / "studies").glob("*.h5")) == sorted(SIMULATED)
+    for name in SIMULATED:
+        assert read_study(thesis / "studies" / f"{name}.h5").profile == "thesis"
+        assert read_study(out / "studies" / f"{name}.h5").profile == "default"
+    assert setup_note(thesis / "studies" / "repeatability.h5") == " (profile: thesis)"
+    assert sorted(p.name for p in (thesis / "studies" / "figures").iterdir()) == [
+        f"fig_{n}.{ext}" for n in ("B_1", "B_2", "B_3", "C_3", "C_4") for ext in ("pdf", "png")]
 
 
 def test_the_analysis_needs_no_simulator(reproduction, tmp_path):
@@ -229,7 +241,7 @@ def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp
     import pastil.experiments.reproduce as rep
 
     calls = []
-    monkeypatch.setattr(rep, "_run_studies", lambda folder, **kw: calls.append(("studies", folder)))
+    monkeypatch.setattr(rep, "_run_studies", lambda out, profiles, **kw: calls.append(("studies", out, profiles)))
     monkeypatch.setattr(rep, "_reproduce_profile", lambda folder, grid, studies, **kw: calls.append(
         ("profile", folder, len(grid.blocks[0].seeds))) or [])
     monkeypatch.setattr(rep, "_replays", lambda folder, **kw: calls.append(("replays", folder)) or [])
@@ -238,7 +250,7 @@ def test_only_the_full_reproduction_runs_the_attribution_after_both_profiles(tmp
     monkeypatch.setattr(analysis.attribution_table, "write_attribution", lambda folder: [folder / "attribution.md"])
     written = reproduce(tmp_path, full=full, workers=1, rounds=2)
     seeds = 20 if full else 2  # the thesis grid's Push and Lift block, or the quick one's
-    assert calls[:4] == [("studies", tmp_path / "studies"), ("profile", tmp_path, seeds),
+    assert calls[:4] == [("studies", tmp_path, ("default", "thesis")), ("profile", tmp_path, seeds),
                          ("profile", tmp_path / "profile-thesis", seeds), ("replays", tmp_path)]
     if full:
         assert calls[4:] == [("attribution", tmp_path / "attribution", {"rounds": 2, "workers": 1, "force": False})]

@@ -18,6 +18,7 @@ from pastil.episode import execute
 from pastil.sim import panda
 from pastil.sim.engines import installed_engines
 from pastil.studies.repeatability import start_world
+from pastil.studies.setup import StudySetup
 
 N_STEPS = 1000
 BARE_WINDOW = 100
@@ -26,7 +27,7 @@ POSITION_M = np.array([0.5, 0.0, 0.45])
 
 def _scene(engine: str):
     """The bench world of ``engine`` and its table's body id."""
-    world = start_world(POSITION_M, engine=engine)
+    world = start_world(POSITION_M, setup=StudySetup(engine))
     table = world.add_box([0.3, 0.4, 0.1], [0.6, 0.0, 0.1], 0.0, fixed=True)
     world.add_box([0.03, 0.03, 0.03], [0.6, 0.0, 0.231], 0.5)
     return world, table

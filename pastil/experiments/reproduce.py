@@ -1,7 +1,8 @@
 """``pastil reproduce``: the README's main job.
 
-The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), then,
-under each profile (ours and the thesis's by default; :mod:`pastil.config.profiles`), a sweep preset
+The reproduction runs every appendix study (each writes its HDF5 file, and its figures are drawn from it), those
+that simulate the arm under each profile (:data:`pastil.studies.SIMULATED`), then, under each profile (ours and the
+thesis's by default; :mod:`pastil.config.profiles`), a sweep preset
 (:data:`pastil.experiments.sweep.PRESETS`: ``quick`` by default, a few minutes on 2 cores; ``thesis`` with ``full``, the
 whole grid of chapter 5 with the 5.3.3 ablations), and draws the chapter-5 and Appendix-H figures, the tables those runs
 support and the claims report, from the run files alone. Ours goes into ``out`` (run files under ``out/runs``, the
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from pastil.dataset import study_name
 from pastil.errors import ConfigError, PastilError
-from pastil.studies import STUDIES, run_study
+from pastil.studies import SIMULATED, STUDIES, run_study
 
 
 def _complete_study(path: Path) -> bool:
@@ -29,8 +30,9 @@ def _complete_study(path: Path) -> bool:
         return False
 
 
-def _study_with_figures(name: str, out_dir: Path, *, force: bool = False) -> list[Path]:
-    """Run the study ``name`` into ``out_dir`` and draw its figures from its file into ``out_dir/figures``.
+def _study_with_figures(name: str, out_dir: Path, *, force: bool = False, profile: str = "default") -> list[Path]:
+    """Run the study ``name`` under ``profile`` into ``out_dir`` and draw its figures from its file into
+    ``out_dir/figures``.
 
     Module-level, so that a worker process runs the study and draws its figures in one job.
 
@@ -41,25 +43,40 @@ def _study_with_figures(name: str, out_dir: Path, *, force: bool = False) -> lis
     """
     from analysis.figures import study_figures
 
-    path = run_study(name, out_dir, force=force)
+    path = run_study(name, out_dir, force=force, profile=profile)
     return [path, *study_figures(path, Path(out_dir) / "figures")]
 
 
-def _run_studies(folder: Path, *, force: bool, workers: int | None, written: list[Path]) -> None:
-    """Run the studies not yet complete in ``folder`` on the sweep's kind of process pool, reporting in order."""
+def studies_of(out: Path, profile: str) -> dict[str, Path]:
+    """The file of every study a profile's claims read, by name: ours in ``out/studies``; another profile's own
+    (those that simulate the arm) in its :func:`profile_folder`'s ``studies``, the others ours (they depend on no
+    profile)."""
+    own = profile_folder(out, profile) / "studies"
+    return {name: (own if name in SIMULATED and profile != "default" else Path(out) / "studies") / f"{name}.h5"
+            for name in STUDIES}
+
+
+def _run_studies(out: Path, profiles: tuple[str, ...], *, force: bool, workers: int | None,
+                 written: list[Path]) -> None:
+    """Run the studies of ``profiles`` (:func:`studies_of`) not yet complete, on the sweep's kind of process pool,
+    reporting in order: ours first, each in ``out/studies``; then each other profile's own."""
     from pastil._util.writing import remove_stale_partials
 
-    remove_stale_partials(folder)
-    todo = {name: (_study_with_figures, (name, folder), {"force": True}) for name in STUDIES
-            if force or not _complete_study(folder / f"{name}.h5")}
+    wanted = {(profile, name): path for profile in dict.fromkeys(("default", *profiles))
+              for name, path in studies_of(out, profile).items() if profile == "default" or name in SIMULATED}
+    for folder in {path.parent for path in wanted.values()}:
+        remove_stale_partials(folder)
+    todo = {key: (_study_with_figures, (key[1], path.parent), {"force": True, "profile": key[0]})
+            for key, path in wanted.items() if force or not _complete_study(path)}
     with _on_pool(todo, workers) as futures:
-        for name in STUDIES:
-            print(f"study {name}: {STUDIES[name][1]}", flush=True)
-            if name not in futures:
+        for (profile, name), path in wanted.items():
+            under = "" if profile == "default" else f" (profile {profile})"
+            print(f"study {name}{under}: {STUDIES[name][1]}", flush=True)
+            if (profile, name) not in futures:
                 # like the sweep, a rerun keeps what is complete and does the rest
-                print(f"  kept {folder / f'{name}.h5'}", flush=True)
+                print(f"  kept {path}", flush=True)
                 continue
-            paths = futures[name].result()
+            paths = futures[profile, name].result()
             written += paths
             print(f"  {paths[0]} and {len(paths) - 1} figure files", flush=True)
 
@@ -88,7 +105,8 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
               rounds: int | None = None, profiles: str | tuple[str, ...] = ("default", "thesis")) -> list[Path]:
     """Run the reproduction into ``out``; print and return the files written.
 
-    The studies run once; the sweep, its figures, tables and the claims are made under each of ``profiles``
+    The studies run under each of ``profiles`` (those that depend on none once, :func:`studies_of`); the sweep, its
+    figures, tables and the claims are made under each of ``profiles``
     (comma-separated text or a tuple; ours into ``out``, the others into :func:`profile_folder`). A rerun keeps
     complete study and run files and does the rest. ``force`` redoes the studies and lets the sweep replace
     another sweep's manifest; ``workers`` local processes run the studies and the sweep (default or 0: one per core);
@@ -109,10 +127,11 @@ def reproduce(out: Path, *, force: bool = False, full: bool = False, workers: in
     check_workers(workers)
     grids = {name: PRESETS["thesis" if full else "quick"].with_overrides(rounds=rounds, profile=name) for name in names}
     written: list[Path] = []
-    _run_studies(out / "studies", force=force, workers=workers, written=written)
+    _run_studies(out, names, force=force, workers=workers, written=written)
     for name, grid in grids.items():
         print(f"\n== profile {name} ==", flush=True)
-        written += _reproduce_profile(profile_folder(out, name), grid, out / "studies", force=force, workers=workers)
+        written += _reproduce_profile(profile_folder(out, name), grid, studies_of(out, name), force=force,
+                                      workers=workers)
     if "default" in grids:
         written += _replays(profile_folder(out, "default"), force=force, workers=workers)
     if full:
@@ -169,8 +188,10 @@ def _replays(folder: Path, *, force: bool, workers: int | None) -> list[Path]:
     return written
 
 
-def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, workers: int | None) -> list[Path]:
-    """One profile's sweep into ``folder``, its figures, tables and claims; returns the files written."""
+def _reproduce_profile(folder: Path, grid, studies: dict[str, Path], *, force: bool,
+                       workers: int | None) -> list[Path]:
+    """One profile's sweep into ``folder``, its figures, tables and claims (on the study files ``studies``, by
+    name); returns the files written."""
     from analysis.claims import evaluate, report, write_scorecard
     from analysis.figures import all_figures
     from analysis.tables import write_tables
@@ -202,6 +223,7 @@ def _reproduce_profile(folder: Path, grid, studies: Path, *, force: bool, worker
     tables += write_scorecard(verdicts, folder / "tables")
     print("\nthe scorecard: the thesis's qualitative claims, decided on these runs and the studies' files:")
     print(report(verdicts))
-    print(f"\nstudies: {studies}\nruns:    {folder / 'runs'}\nfigures: {folder / 'figures'} and "
-          f"{studies / 'figures'}\ntables:  {folder / 'tables'}")
+    study_folders = sorted({path.parent for path in studies.values()})
+    print(f"\nstudies: {', '.join(map(str, study_folders))}\nruns:    {folder / 'runs'}\nfigures: {folder / 'figures'} "
+          f"and {', '.join(str(f / 'figures') for f in study_folders)}\ntables:  {folder / 'tables'}")
     return runs + figures + tables

@@ -47,6 +47,12 @@ class StudyData:
         file written before studies took one (and for a study that simulates nothing)."""
         return str(self.config.get("engine", DEFAULT_ENGINE))
 
+    @property
+    def profile(self) -> str:
+        """The profile whose control law and robot the study simulated under: its configuration's ``profile``, or
+        ours for a file written before studies took one (and for a study that simulates nothing)."""
+        return str(self.config.get("profile", "default"))
+
 
 def read_study(path: str | os.PathLike, max_schema_version: int = 1) -> StudyData:
     """Read a study file's datasets, top-level and one group deep (each study's are listed in its module's

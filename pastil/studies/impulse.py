@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from pastil.dataset import write_study
-from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
+from pastil.studies.setup import StudySetup
 
 SCHEMA_VERSION = 1
 FORCE_N = np.array([500.0, 0.0, 0.0])
@@ -28,9 +28,9 @@ def impulse_force(t_s: float, ee_pos, ee_vel) -> np.ndarray:
     return FORCE_N if START_S <= t_s < START_S + DURATION_S else np.zeros(3)
 
 
-def simulate(*, n_steps: int = N_STEPS, gui: bool = False, engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
-    """The trajectory without and with the impulse, each in a freshly built world of ``engine``."""
-    nc, corr = without_and_with(impulse_force, n_steps=n_steps, gui=gui, engine=engine, controller=LIMITS)
+def simulate(*, n_steps: int = N_STEPS, gui: bool = False, setup: StudySetup = StudySetup()) -> dict[str, np.ndarray]:
+    """The trajectory without and with the impulse, each in a freshly built world of ``setup``."""
+    nc, corr = without_and_with(impulse_force, n_steps=n_steps, gui=gui, setup=setup, limits=LIMITS)
     return {
         "t_s": nc.t_s,
         "reference": nc.reference,
@@ -42,12 +42,12 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False, engine: str = DEFAULT
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, setup: StudySetup = StudySetup(),
         n_steps: int = N_STEPS) -> Path:
-    """Write ``<out_dir>/impulse.h5``, simulated in ``engine`` (drawn as Fig. B.2); return its path."""
-    data = simulate(n_steps=n_steps, gui=gui, engine=engine)
+    """Write ``<out_dir>/impulse.h5``, simulated under ``setup`` (drawn as Fig. B.2); return its path."""
+    data = simulate(n_steps=n_steps, gui=gui, setup=setup)
     path = Path(out_dir) / "impulse.h5"
-    config = {"study": "impulse", "seed": seed, "engine": engine, "n_steps": n_steps,
+    config = {"study": "impulse", "seed": seed, **setup.provenance, "n_steps": n_steps,
               "stiffness_n_per_m": STIFFNESS_N_PER_M,
               "force_n": FORCE_N.tolist(), "start_s": START_S, "duration_s": DURATION_S,
               "joint_speed_ratio_limit": LIMITS.max_joint_speed_ratio}

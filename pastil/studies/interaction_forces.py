@@ -17,9 +17,9 @@ from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.errors import UnstableSimulationError
 from pastil.sim import panda
-from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.sim.impedance import ControllerConfig
 from pastil.studies.repeatability import start_world
+from pastil.studies.setup import StudySetup
 
 SCHEMA_VERSION = 1
 #: Control-frame positions of the two poses, m: over the push task's table area, and further out and lower.
@@ -35,30 +35,31 @@ LIMITS = ControllerConfig(max_joint_speed_ratio=10.0, max_saturation_s=None)
 
 
 def trial(position_m, force_n: float, stiffness_n_per_m: float, *, hold_s: float = HOLD_S, gui: bool = False,
-          engine: str = DEFAULT_ENGINE) -> float:
-    """Maximum distance (m) of the control frame from its start while ``force_n`` pushes down along −Z, in
-    ``engine``."""
+          setup: StudySetup = StudySetup()) -> float:
+    """Maximum distance (m) of the control frame from its start while ``force_n`` pushes down along −Z, under
+    ``setup``."""
     n_steps = int(round(hold_s * 1000))
-    with start_world(position_m, gui, engine) as world:
+    with start_world(position_m, gui, setup) as world:
         x0 = world.state().ee_pos
         ref = np.tile(np.r_[x0, 0.0, 0.0, 0.0], (n_steps, 1))
         push = np.array([0.0, 0.0, -force_n])
         rec = execute(world, ref, np.full((n_steps, 3), stiffness_n_per_m), q_nominal=panda.GRIPPER_DOWN_XYZW,
-                      force_fn=lambda t, p, v: push * min(t / RISE_S, 1.0), log_every=1, controller=LIMITS,
+                      force_fn=lambda t, p, v: push * min(t / RISE_S, 1.0), log_every=1,
+                      controller=setup.controller(LIMITS),
                       stiffness_range_n_per_m=(STIFFNESS_N_PER_M.min(), STIFFNESS_N_PER_M.max()))
     return float(np.linalg.norm(rec.pose[:, :3] - x0, axis=1).max())
 
 
 def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POSES_M, *, hold_s: float = HOLD_S,
-             gui: bool = False, engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
-    """Every (pose, stiffness, force) trial in ``engine``; an unstable trial is recorded as such with a NaN
+             gui: bool = False, setup: StudySetup = StudySetup()) -> dict[str, np.ndarray]:
+    """Every (pose, stiffness, force) trial under ``setup``; an unstable trial is recorded as such with a NaN
     deviation."""
     rows = []
     for i, position in enumerate(np.asarray(poses_m)):
         for k in stiffness_n_per_m:
             for f in forces_n:
                 try:
-                    rows.append((f, k, i, trial(position, f, k, hold_s=hold_s, gui=gui, engine=engine), False))
+                    rows.append((f, k, i, trial(position, f, k, hold_s=hold_s, gui=gui, setup=setup), False))
                 except UnstableSimulationError:
                     rows.append((f, k, i, np.nan, True))
     force, stiff, pose, dev, unstable = map(np.array, zip(*rows))
@@ -66,17 +67,17 @@ def simulate(forces_n=FORCES_N, stiffness_n_per_m=STIFFNESS_N_PER_M, poses_m=POS
             "unstable": unstable.astype(bool), "pose_position_m": np.asarray(poses_m, dtype=float)}
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, setup: StudySetup = StudySetup(),
         dense: bool = False, hold_s: float = HOLD_S, forces_n=None, stiffness_n_per_m=None) -> Path:
-    """Write ``<out_dir>/interaction-forces.h5``, simulated in ``engine`` (drawn as Figs. C.3-C.4); return its path
+    """Write ``<out_dir>/interaction-forces.h5``, simulated under ``setup`` (drawn as Figs. C.3-C.4); return its path
     (``dense``: a finer grid)."""
     if forces_n is None:
         forces_n = DENSE_FORCES_N if dense else FORCES_N
     if stiffness_n_per_m is None:
         stiffness_n_per_m = DENSE_STIFFNESS_N_PER_M if dense else STIFFNESS_N_PER_M
-    data = simulate(forces_n, stiffness_n_per_m, hold_s=hold_s, gui=gui, engine=engine)
+    data = simulate(forces_n, stiffness_n_per_m, hold_s=hold_s, gui=gui, setup=setup)
     path = Path(out_dir) / "interaction-forces.h5"
-    config = {"study": "interaction-forces", "seed": seed, "engine": engine, "hold_s": hold_s, "rise_s": RISE_S,
+    config = {"study": "interaction-forces", "seed": seed, **setup.provenance, "hold_s": hold_s, "rise_s": RISE_S,
               "forces_n": list(map(float, forces_n)), "stiffness_n_per_m": list(map(float, stiffness_n_per_m)),
               "poses_m": POSES_M.tolist(), "push_direction": [0, 0, -1]}
     return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)

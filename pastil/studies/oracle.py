@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from pastil.dataset import write_study
-from pastil.sim.engines import DEFAULT_ENGINE
 from pastil.studies.repeatability import N_STEPS, STIFFNESS_N_PER_M, without_and_with
+from pastil.studies.setup import StudySetup
 from pastil.tasks.oracles import PDGains, PointOracle
 
 SCHEMA_VERSION = 1
@@ -20,9 +20,9 @@ ORACLE = PointOracle(PDGains(stiffness_n_per_m=300.0, damping_n_s_per_m=30.0, ma
 
 
 def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle = ORACLE,
-             engine: str = DEFAULT_ENGINE) -> dict:
-    """The trajectory without and with the oracle, each in a freshly built world of ``engine``."""
-    nc, corr = without_and_with(oracle, n_steps=n_steps, gui=gui, engine=engine)
+             setup: StudySetup = StudySetup()) -> dict:
+    """The trajectory without and with the oracle, each in a freshly built world of ``setup``."""
+    nc, corr = without_and_with(oracle, n_steps=n_steps, gui=gui, setup=setup)
     target = np.asarray(oracle.target_m)
     return {
         "t_s": nc.t_s,
@@ -36,13 +36,13 @@ def simulate(*, n_steps: int = N_STEPS, gui: bool = False, oracle: PointOracle =
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, setup: StudySetup = StudySetup(),
         n_steps: int = N_STEPS) -> Path:
-    """Write ``<out_dir>/oracle.h5``, simulated in ``engine`` (drawn as Fig. B.3); return its path."""
+    """Write ``<out_dir>/oracle.h5``, simulated under ``setup`` (drawn as Fig. B.3); return its path."""
     oracle = ORACLE
-    data = simulate(n_steps=n_steps, gui=gui, oracle=oracle, engine=engine)
+    data = simulate(n_steps=n_steps, gui=gui, oracle=oracle, setup=setup)
     path = Path(out_dir) / "oracle.h5"
-    config = {"study": "oracle", "seed": seed, "engine": engine, "n_steps": n_steps,
+    config = {"study": "oracle", "seed": seed, **setup.provenance, "n_steps": n_steps,
               "stiffness_n_per_m": STIFFNESS_N_PER_M,
               "oracle": {"target_m": list(oracle.target_m), "kp_n_per_m": oracle.gains.stiffness_n_per_m,
                          "kd_ns_per_m": oracle.gains.damping_n_s_per_m, "max_force_n": oracle.gains.max_force_n}}

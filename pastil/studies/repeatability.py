@@ -14,9 +14,10 @@ import numpy as np
 from pastil.dataset import write_study
 from pastil.episode import execute
 from pastil.sim import panda
-from pastil.sim.engines import DEFAULT_ENGINE, world_class
+from pastil.sim.impedance import ControllerConfig
 from pastil.sim.protocol import World
 from pastil.sim.world import GuiWindow
+from pastil.studies.setup import StudySetup
 
 SCHEMA_VERSION = 1
 #: Control-rate length of the Appendix-B trajectory (5.2 s at 1 kHz, as the tasks).
@@ -63,11 +64,11 @@ def study_window_closed() -> bool:
     return _window is not None and _window.was_closed()
 
 
-def start_world(position_m, gui: bool = False, engine: str = DEFAULT_ENGINE) -> World:
-    """A fresh world of ``engine`` with the arm at rest, gripper down, its control frame at ``position_m``; with
-    ``gui``, built in the process's one study window (the same simulation as a headless world's; PyBullet's only,
-    which :func:`pastil.studies.run_study` checks)."""
-    world = world_class(engine)(window=_study_window()) if gui else world_class(engine)()
+def start_world(position_m, gui: bool = False, setup: StudySetup = StudySetup()) -> World:
+    """A fresh world of ``setup``'s engine and robot with the arm at rest, gripper down, its control frame at
+    ``position_m``; with ``gui``, built in the process's one study window (the same simulation as a headless world's;
+    PyBullet's only, which :func:`pastil.studies.run_study` checks)."""
+    world = setup.world(window=_study_window()) if gui else setup.world()
     world.reset_arm(world.inverse_kinematics(position_m, panda.GRIPPER_DOWN_XYZW, panda.HOME_Q7))
     return world
 
@@ -77,32 +78,34 @@ def stiffness(n_steps: int = N_STEPS) -> np.ndarray:
     return np.full((n_steps, 3), STIFFNESS_N_PER_M)
 
 
-def without_and_with(force_fn, *, n_steps: int = N_STEPS, gui: bool = False, engine: str = DEFAULT_ENGINE,
-                     **execute_kw):
+def without_and_with(force_fn, *, n_steps: int = N_STEPS, gui: bool = False, setup: StudySetup = StudySetup(),
+                     limits: ControllerConfig = ControllerConfig()):
     """The study loop executed without and with the external force ``force_fn``, each in a freshly built world of
-    ``engine`` (so that their difference is the force's effect alone, Appendix B.1.2); returns (ξ_nc, ξ_corr)
-    records."""
+    ``setup`` (so that their difference is the force's effect alone, Appendix B.1.2), the controller ``limits`` under
+    the setup's law; returns (ξ_nc, ξ_corr) records."""
     ref = reference_trajectory(n_steps)
     records = []
     for fn in (None, force_fn):
-        with start_world(ref[0, :3], gui, engine) as world:
+        with start_world(ref[0, :3], gui, setup) as world:
             records.append(execute(world, ref, stiffness(n_steps), q_nominal=panda.GRIPPER_DOWN_XYZW, force_fn=fn,
-                                   **execute_kw))
+                                   controller=setup.controller(limits)))
     return tuple(records)
 
 
 def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: bool = False,
-             engine: str = DEFAULT_ENGINE) -> dict[str, np.ndarray]:
-    """Run the loop ``repetitions`` times in a row in one world of ``engine`` (each run starts where the last one
+             setup: StudySetup = StudySetup()) -> dict[str, np.ndarray]:
+    """Run the loop ``repetitions`` times in a row in one world of ``setup`` (each run starts where the last one
     ended, as on the thesis's robot) and twice in freshly built worlds (the determinism floor)."""
     ref = reference_trajectory(n_steps)
     k = stiffness(n_steps)
-    with start_world(ref[0, :3], gui, engine) as world:
-        runs = [execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW) for _ in range(repetitions)]
+    controller = setup.controller()
+    with start_world(ref[0, :3], gui, setup) as world:
+        runs = [execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW, controller=controller)
+                for _ in range(repetitions)]
     rebuilt = []
     for _ in range(2):
-        with start_world(ref[0, :3], gui, engine) as world:
-            rebuilt.append(execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW).pose)
+        with start_world(ref[0, :3], gui, setup) as world:
+            rebuilt.append(execute(world, ref, k, q_nominal=panda.GRIPPER_DOWN_XYZW, controller=controller).pose)
     pose = np.stack([r.pose for r in runs])
     return {
         "t_s": runs[0].t_s,
@@ -113,12 +116,13 @@ def simulate(*, repetitions: int = REPETITIONS, n_steps: int = N_STEPS, gui: boo
     }
 
 
-def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, engine: str = DEFAULT_ENGINE,
+def run(out_dir: Path, *, seed: int = 0, gui: bool = False, force: bool = False, setup: StudySetup = StudySetup(),
         repetitions: int = REPETITIONS, n_steps: int = N_STEPS) -> Path:
     """Write ``<out_dir>/repeatability.h5`` (datasets t_s, reference, pose (R, N, 6), variance (N, 6),
-    rebuilt_max_abs_difference (6,)), simulated in ``engine``, drawn as Fig. B.1; return its path."""
-    data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui, engine=engine)
+    rebuilt_max_abs_difference (6,)), simulated under ``setup``, drawn as Fig. B.1; return its path."""
+    data = simulate(repetitions=repetitions, n_steps=n_steps, gui=gui, setup=setup)
     path = Path(out_dir) / "repeatability.h5"
-    config = {"study": "repeatability", "seed": seed, "engine": engine, "repetitions": repetitions, "n_steps": n_steps,
+    config = {"study": "repeatability", "seed": seed, **setup.provenance, "repetitions": repetitions,
+              "n_steps": n_steps,
               "stiffness_n_per_m": STIFFNESS_N_PER_M, "start_m": START_M.tolist()}
     return write_study(path, config, data, schema_version=SCHEMA_VERSION, force=force)
