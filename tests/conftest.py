@@ -37,7 +37,7 @@ def engine(request) -> str:
 @pytest.fixture(scope="session")
 def reproduction(tmp_path_factory):
     """``pastil reproduce --rounds 1`` in a temporary folder, on a coarser interaction-force study
-    (:data:`SMOKE_FORCES_N`): (folder, what it printed).
+    (:data:`SMOKE_FORCES_N`) and fewer repeated executions (:data:`SMOKE_REPETITIONS`): (folder, what it printed).
 
     Made once per test session, however many pytest-xdist workers run it: the first worker to need it makes it
     under a lock in the folder the workers share, the others wait for it and read it. Its users only read it (a test
@@ -51,8 +51,8 @@ def reproduction(tmp_path_factory):
     with open(shared / "reproduction.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not printed_file.is_file():  # written last: a reproduction that failed is made again, and fails again
-            _coarse_interaction_forces(out / "studies")
-            _coarse_interaction_forces(out / "profile-thesis" / "studies", profile="thesis")
+            for studies, profile in ((out / "studies", "default"), (out / "profile-thesis" / "studies", "thesis")):
+                _smaller_studies(studies, profile)
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
                 reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
@@ -67,19 +67,24 @@ def reproduction(tmp_path_factory):
 #: checks its file on a small grid.
 SMOKE_FORCES_N = (1.0, 50.0, 297.0, 500.0)
 SMOKE_STIFFNESS_N_PER_M = (50.0, 500.0, 1500.0, 2000.0)
+#: Executions in a row of the small reproduction's repeatability study: 3 instead of 20 (each 5.2 s), a spread over
+#: repetitions all the same, as its claim and figure read it; tests/test_controller_studies.py checks the whole study.
+SMOKE_REPETITIONS = 3
 
 
-def _coarse_interaction_forces(studies, profile: str = "default"):
-    """The interaction-force study on :data:`SMOKE_FORCES_N` x :data:`SMOKE_STIFFNESS_N_PER_M` under ``profile``, and
-    its figures, in ``studies``: the reproduction keeps a complete study file (as after an interrupted run) and draws
-    the rest."""
+def _smaller_studies(studies, profile: str):
+    """The interaction-force study on :data:`SMOKE_FORCES_N` x :data:`SMOKE_STIFFNESS_N_PER_M` and the repeatability
+    study of :data:`SMOKE_REPETITIONS` under ``profile``, and their figures, in ``studies``: the reproduction keeps a
+    complete study file (as after an interrupted run) and draws the rest."""
     from analysis.figures import study_figures
-    from pastil.studies import interaction_forces
+    from pastil.studies import interaction_forces, repeatability
     from pastil.studies.setup import StudySetup
 
-    path = interaction_forces.run(studies, forces_n=SMOKE_FORCES_N, stiffness_n_per_m=SMOKE_STIFFNESS_N_PER_M,
-                                  setup=StudySetup(profile=profile))
-    study_figures(path, studies / "figures")
+    setup = StudySetup(profile=profile)
+    for path in (interaction_forces.run(studies, forces_n=SMOKE_FORCES_N, stiffness_n_per_m=SMOKE_STIFFNESS_N_PER_M,
+                                        setup=setup),
+                 repeatability.run(studies, repetitions=SMOKE_REPETITIONS, setup=setup)):
+        study_figures(path, studies / "figures")
 
 
 def pytest_collection_modifyitems(items):
