@@ -140,6 +140,39 @@ def test_the_safety_monitor_names_the_fast_joint_and_refuses_nan():
         monitor.limit_torque(np.r_[np.inf, np.zeros(6)], 0.003)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("where", range(7))
+def test_the_safety_monitor_refuses_a_non_finite_value_at_any_joint_among_small_ones(bad, where):
+    # Python's max() does not propagate NaN as numpy's reductions do (max([0.1, nan]) is 0.1): the checks' finite
+    # sum must catch it wherever it sits
+    monitor = SafetyMonitor(ControllerConfig(max_joint_speed_ratio=1.0), dt_s=0.001)
+    dq, tau = 0.1 * panda.VELOCITY_LIMITS_RAD_S, 0.1 * panda.TORQUE_LIMITS_NM
+    dq[where] = tau[where] = bad
+    with pytest.raises(UnstableSimulationError, match="non-finite joint velocity"):
+        monitor.check_speed(dq, 0.0)
+    with pytest.raises(UnstableSimulationError, match="non-finite torque"):
+        monitor.limit_torque(tau, 0.0)
+    assert monitor.max_joint_speed_ratio == monitor.max_torque_ratio == 0.0  # nothing recorded from them
+
+
+def test_the_safety_monitor_keeps_numpys_ratios_to_the_bit():
+    rng = np.random.default_rng(3)
+    monitor = SafetyMonitor(ControllerConfig(), dt_s=0.001)
+    for _ in range(50):
+        dq = rng.normal(0.0, 1.0, 7)
+        tau = rng.normal(0.0, 0.3, 7) * panda.TORQUE_LIMITS_NM
+        monitor.check_speed(dq, 0.0)
+        monitor.limit_torque(tau, 0.0)
+    dqs = np.random.default_rng(3)
+    speeds, torques = [], []
+    for _ in range(50):
+        dq = dqs.normal(0.0, 1.0, 7)
+        tau = dqs.normal(0.0, 0.3, 7) * panda.TORQUE_LIMITS_NM
+        speeds.append(np.max(np.abs(dq) * (1.0 / panda.VELOCITY_LIMITS_RAD_S)))
+        torques.append(min(np.max(np.abs(tau) / panda.TORQUE_LIMITS_NM), 1.0))
+    assert monitor.max_joint_speed_ratio == max(speeds) and monitor.max_torque_ratio == max(torques)
+
+
 def moving_execution(engine: str):
     """A 0.4 s execution on ``engine``: a reference moving 5 cm along three axes, a sinusoidal force along y."""
     w, x0 = task_world(engine)
