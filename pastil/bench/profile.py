@@ -93,6 +93,10 @@ def push_demonstration():
     return cfg, lambda: execute_task(task, reference, stiffness, draws, oracle, cfg)
 
 
+#: Replays per measurement of Python's share (each about a fifth of a second of CPU).
+REPLAYS = 5
+
+
 class Recording:
     """A world passing every call on to ``world`` and appending each result to ``results``, in order."""
 
@@ -146,15 +150,19 @@ def _execute(world, task, reference, stiffness, draws, oracle, cfg):
 
 def python_share(engine: str) -> dict[str, float]:
     """``profile_cpu_step_us`` and ``profile_python_us`` of the Push execution on ``engine``: the µs of CPU per
-    control step of the execution on the engine, and of its replay against a :class:`Replay` of its world's results (the
-    replay checked to give the same poses and events)."""
+    control step of the execution on the engine, and of its replay against a :class:`Replay` of its world's results,
+    the fastest of :data:`REPLAYS` (a replay is short and noise only ever adds time; each checked to give the
+    recorded poses)."""
     cfg, *execution = push_execution(engine)
     n_steps = execution[1].shape[0]
     results: list = []
     recorded, step_s = _execute(lambda world: Recording(world, results), *execution, cfg)
-    replayed, python_s = _execute(lambda world: Replay(world, results), *execution, cfg)
-    if not np.array_equal(recorded.pose, replayed.pose):
-        raise RuntimeError("the replayed execution differs from the recorded one: the loop is not deterministic")
+    python_s = np.inf
+    for _ in range(REPLAYS):
+        replayed, replay_s = _execute(lambda world: Replay(world, results), *execution, cfg)
+        if not np.array_equal(recorded.pose, replayed.pose):
+            raise RuntimeError("the replayed execution differs from the recorded one: the loop is not deterministic")
+        python_s = min(python_s, replay_s)
     return {"profile_cpu_step_us": step_s / n_steps * 1e6, "profile_python_us": python_s / n_steps * 1e6}
 
 
