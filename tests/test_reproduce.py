@@ -116,14 +116,19 @@ def test_the_report_names_the_outputs_and_checks_each_claim(reproduction):
 
 
 def test_a_rerun_keeps_every_complete_file_and_redraws_the_same_bytes(reproduction, tmp_path):
-    # on a copy, times of modification included: other tests read the reproduction meanwhile
+    # on a copy, times of modification included: other tests read the reproduction meanwhile. The rerun is the thesis
+    # profile's (with every study, which always run): its figures, tables and studies are redrawn from kept files;
+    # ours are redrawn by the figures command's test below, so the suite draws each profile's figures once more only
     out = Path(shutil.copytree(reproduction[0], tmp_path / "reproduction"))
-    before = {p: p.read_bytes() for p in expected_files(out)}
-    mtimes = {p: p.stat().st_mtime_ns for p in [*out.glob("runs/*.h5"), *out.glob("studies/*.h5"),
-                                                 *out.glob("profile-thesis/studies/*.h5")]}
+    thesis = out / "profile-thesis"
+    drawn = sorted(p for p in thesis.rglob("*") if p.is_file() and p.suffix in (".png", ".pdf", ".csv", ".md"))
+    before = {p: p.read_bytes() for p in drawn}
+    assert len(before) > 100 and any(p.parent.name == "figures" and p.parent.parent.name == "studies" for p in before)
+    kept = [*thesis.glob("runs/*.h5"), *out.glob("studies/*.h5"), *thesis.glob("studies/*.h5")]
+    mtimes = {p: p.stat().st_mtime_ns for p in kept}
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
-        reproduce(out, rounds=SMOKE_ROUNDS, workers=2)
+        reproduce(out, rounds=SMOKE_ROUNDS, workers=2, profiles="thesis")
     text = printed.getvalue()
     # every study, and those that simulate the arm once more under the thesis profile
     assert text.count("  kept ") == len({e.source for e in GALLERY} - {"runs"}) + len(SIMULATED) == 11
