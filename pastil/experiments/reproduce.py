@@ -59,11 +59,12 @@ def studies_of(out: Path, profile: str) -> dict[str, Path]:
 def _run_studies(out: Path, profiles: tuple[str, ...], *, force: bool, workers: int | None,
                  written: list[Path]) -> None:
     """Run the studies of ``profiles`` (:func:`studies_of`) not yet complete, on the sweep's kind of process pool,
-    reporting in order: ours first, each in ``out/studies``; then each other profile's own."""
+    reporting in order: each study of :data:`pastil.studies.STUDIES` (longest first) ours in ``out/studies``, then each
+    other profile's own, so that a few workers start with the longest of every profile."""
     from pastil._util.writing import remove_stale_partials
 
-    wanted = {(profile, name): path for profile in dict.fromkeys(("default", *profiles))
-              for name, path in studies_of(out, profile).items() if profile == "default" or name in SIMULATED}
+    wanted = {(profile, name): studies_of(out, profile)[name] for name in STUDIES
+              for profile in dict.fromkeys(("default", *profiles)) if profile == "default" or name in SIMULATED}
     for folder in {path.parent for path in wanted.values()}:
         remove_stale_partials(folder)
     todo = {key: (_study_with_figures, (key[1], path.parent), {"force": True, "profile": key[0]})
