@@ -187,6 +187,24 @@ def combine(*hooks: RunHooks | None) -> RunHooks:
     return given[0] if len(given) == 1 else _Combined(given)
 
 
+def task_world(cfg: RunConfig, **world_kw):
+    """A fresh world of ``cfg``'s engine, control rate, robot and contact friction (``world_kw``: the world's own
+    arguments, e.g. the window it is built in)."""
+    return world_class(cfg.engine)(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model,
+                                   box_friction=cfg.contact_friction, **world_kw)
+
+
+def execute_scene(world, task, scene, reference: np.ndarray, stiffness: np.ndarray, oracle, cfg: RunConfig, *,
+                  command_seed: tuple[int, ...] = (0,)) -> ExecutionRecord:
+    """Execute the reference at the control rate in ``world``, in which ``task`` built ``scene``, under ``cfg``'s
+    controller with ``oracle`` as the teacher (None: no teacher); the record without the scene's events. The
+    command delays of a delayed command link are drawn from ``command_seed``."""
+    return execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
+                   force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=cfg.log_every,
+                   controller=cfg.controller, stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
+                   command_rng=np.random.default_rng(np.random.SeedSequence(command_seed)))
+
+
 def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict[str, float], oracle,
                  cfg: RunConfig, *, hooks: RunHooks | None = None, stage: Stage | None = None,
                  command_seed: tuple[int, ...] = (0,)) -> ExecutionRecord:
@@ -201,8 +219,7 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
     hooks = hooks or RunHooks()
     window = hooks.window
     shown = {} if window is None else {"window": window}  # only PyBullet's world is built in a window
-    with world_class(cfg.engine)(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model, box_friction=cfg.contact_friction,
-                                 **shown) as world:
+    with task_world(cfg, **shown) as world:
         scene = task.build(world, draws)
         if stage is not None:
             watcher = hooks.on_execution(Execution(stage, task.name, world, reference, stiffness,
@@ -210,11 +227,7 @@ def execute_task(task, reference: np.ndarray, stiffness: np.ndarray, draws: dict
             if watcher is not None:
                 scene.watchers.append(watcher)
         try:
-            record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
-                             force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies,
-                             log_every=cfg.log_every, controller=cfg.controller,
-                             stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
-                             command_rng=np.random.default_rng(np.random.SeedSequence(command_seed)))
+            record = execute_scene(world, task, scene, reference, stiffness, oracle, cfg, command_seed=command_seed)
         except UnstableSimulationError as exc:
             if stage is None:
                 raise

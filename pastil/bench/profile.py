@@ -28,7 +28,7 @@ import numpy as np
 import pybullet
 
 from pastil.bench import side_by_side
-from pastil.sim.engines import DEFAULT_ENGINE, installed_engines, world_class
+from pastil.sim.engines import DEFAULT_ENGINE, installed_engines
 
 #: The timed PyBullet calls, by the part of a step they belong to.
 PARTS: dict[str, tuple[str, ...]] = {
@@ -131,20 +131,17 @@ class Replay:
                 setattr(self, name, call if is_method else getattr(world, name))
 
 
-def _execute(world, task, reference, stiffness, draws, oracle, cfg):
-    """Execute in ``world`` (any object behaving as one) the scene ``task`` builds in a fresh world of ``cfg``'s
-    engine, as :func:`pastil.run.execute_task` does; return the record and the seconds of CPU the execution took."""
-    from pastil.episode import execute
+def _execute(wrap, task, reference, stiffness, draws, oracle, cfg):
+    """Execute in ``wrap(world)`` the scene ``task`` builds in a fresh world of ``cfg``
+    (:func:`pastil.run.task_world`), as a run does (:func:`pastil.run.execute_scene`); return the record and the
+    seconds of CPU the execution took."""
+    from pastil.run import execute_scene, task_world
 
-    with world_class(cfg.engine)(dt_s=cfg.control_dt_s, robot_model=cfg.robot_model,
-                                 box_friction=cfg.contact_friction) as built:
-        scene = task.build(built, draws)
-        world = built if world is None else world(built)
+    with task_world(cfg) as world:
+        scene = task.build(world, draws)
+        wrapped = wrap(world)
         start = time.process_time()
-        record = execute(world, reference, stiffness, q_nominal=np.asarray(task.nominal_orientation_xyzw),
-                         force_fn=oracle, on_step=scene.on_step, tracked_bodies=scene.bodies, log_every=cfg.log_every,
-                         controller=cfg.controller, stiffness_range_n_per_m=cfg.stiffness_bounds_n_per_m,
-                         command_rng=np.random.default_rng(0))
+        record = execute_scene(wrapped, task, scene, reference, stiffness, oracle, cfg)
         return record, time.process_time() - start
 
 

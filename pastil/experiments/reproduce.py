@@ -63,8 +63,9 @@ def _run_studies(out: Path, profiles: tuple[str, ...], *, force: bool, workers: 
     other profile's own, so that a few workers start with the longest of every profile."""
     from pastil._util.writing import remove_stale_partials
 
-    wanted = {(profile, name): studies_of(out, profile)[name] for name in STUDIES
-              for profile in dict.fromkeys(("default", *profiles)) if profile == "default" or name in SIMULATED}
+    files = {profile: studies_of(out, profile) for profile in dict.fromkeys(("default", *profiles))}
+    wanted = {(profile, name): of[name] for name in STUDIES for profile, of in files.items()
+              if profile == "default" or name in SIMULATED}
     for folder in {path.parent for path in wanted.values()}:
         remove_stale_partials(folder)
     todo = {key: (_study_with_figures, (key[1], path.parent), {"force": True, "profile": key[0]})
