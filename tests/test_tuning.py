@@ -2,6 +2,7 @@
 profile, and the choice of the best candidate (no simulation: the per-run scorer is replaced by a fake)."""
 
 import importlib.util
+import json
 from types import SimpleNamespace
 
 import numpy as np
@@ -202,7 +203,8 @@ def test_sensitivity_figure_is_written_from_the_csv_alone(fake, tmp_path):
 
     fake(_rule_learners_disagree)
     tune(["pastil", "ha-pastil", "position-only"], ["push", "lift"], [1000, 1001], out=tmp_path)
-    assert {p.name for p in tmp_path.iterdir()} == {"tuning.csv", "best.csv"}  # the tuning draws nothing
+    drawn = {p.name for p in tmp_path.iterdir()} - {"tuning.csv", "best.csv", tuning.RUNS_FILE, ".tuning.lock"}
+    assert drawn == set()  # the tuning draws nothing
     paths = sensitivity(tmp_path / "tuning.csv", tmp_path / "figures")
     assert [p.name for p in paths] == ["tuning_sensitivity.png", "tuning_sensitivity.pdf"]
     assert all(p.stat().st_size > 1000 for p in paths)
@@ -262,3 +264,79 @@ def test_a_tuning_run_takes_the_engine_as_any_set_and_its_row_names_it():
     assert rows["mujoco"]["engine"] == "mujoco" and not rows["mujoco"]["failure"]
     assert np.isfinite(rows["mujoco"]["relative_final_cost"])
     assert rows["mujoco"]["round0_cost"] != rows["pybullet"]["round0_cost"]
+
+
+def _counting(relative, calls, stop_after=None):
+    """:func:`_fake_scorer` that records each job it runs, and is interrupted (Ctrl-C) at call ``stop_after + 1``."""
+    score = _fake_scorer(relative)
+
+    def counted(job):
+        if stop_after is not None and len(calls) == stop_after:
+            raise KeyboardInterrupt
+        calls.append((job.learner, job.candidate, job.task, job.seed))
+        return score(job)
+    return counted
+
+
+def test_an_interrupted_tuning_resumes_and_gives_the_table_of_an_uninterrupted_one(monkeypatch, tmp_path):
+    learners, seeds = ["pastil", "position-only"], [1000, 1001]
+    whole = []
+    monkeypatch.setattr(tuning, "score_run", _counting(_rule_learners_disagree, whole))
+    tune(learners, TASKS, seeds, out=tmp_path / "whole")
+    first, second = [], []
+    monkeypatch.setattr(tuning, "score_run", _counting(_rule_learners_disagree, first, stop_after=17))
+    with pytest.raises(KeyboardInterrupt):
+        tune(learners, TASKS, seeds, out=tmp_path / "resumed")
+    assert not (tmp_path / "resumed" / "tuning.csv").exists()
+    assert len(json.loads((tmp_path / "resumed" / tuning.RUNS_FILE).read_text())) == 17
+    monkeypatch.setattr(tuning, "score_run", _counting(_rule_learners_disagree, second))
+    tune(learners, TASKS, seeds, out=tmp_path / "resumed")
+    assert len(whole) == (15 + 6) * 3 * 2 and first + second == whole  # each run once, none twice
+    for name in ("tuning.csv", "best.csv"):
+        assert (tmp_path / "resumed" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
+
+
+def test_a_tuning_with_more_seeds_reuses_the_runs_it_shares_and_a_changed_setting_reruns(monkeypatch, tmp_path):
+    calls = []
+    monkeypatch.setattr(tuning, "score_run", _counting(_rule_learners_disagree, calls))
+    tune(["mean-var"], ["push"], [1000], out=tmp_path)
+    tune(["mean-var"], ["push"], [1000, 1001], out=tmp_path)
+    assert [seed for *_, seed in calls] == [1000] * 6 + [1001] * 6
+    tune(["mean-var"], ["push"], [1000], rounds=2, out=tmp_path)  # another run of each candidate
+    assert len(calls) == 18
+    assert len(pd.read_csv(tmp_path / "tuning.csv")) == 6
+
+
+def test_a_tuning_record_that_is_not_one_and_a_busy_folder_are_refused_in_one_line(fake, tmp_path):
+    import fcntl
+
+    fake(_rule_learners_disagree)
+    (tmp_path / tuning.RUNS_FILE).write_text("{half a file")
+    with pytest.raises(ValueError, match=f"{tuning.RUNS_FILE} is not a tuning's record of runs"):
+        tune(["mean-var"], ["push"], [1000], out=tmp_path)
+    busy = tmp_path / "busy"
+    busy.mkdir()
+    with open(busy / ".tuning.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(Exception, match=f"^another tuning is running in {busy}; wait for it or use another"):
+            tune(["mean-var"], ["push"], [1000], out=busy)
+    assert not (busy / tuning.RUNS_FILE).exists()
+
+
+def test_a_full_disk_stops_a_tuning_with_its_finished_runs_kept_and_a_rerun_resumes(monkeypatch, tmp_path):
+    import errno
+
+    from pastil.errors import WriteError
+    from test_write_faults import fail_writes
+
+    calls = []
+    monkeypatch.setattr(tuning, "score_run", _counting(_rule_learners_disagree, calls))
+    with monkeypatch.context() as faults:
+        fail_writes(faults, tmp_path / tuning.RUNS_FILE, "write", errno.ENOSPC, nth=4)
+        with pytest.raises(WriteError) as caught:
+            tune(["mean-var"], ["push"], [1000], out=tmp_path)
+    assert str(caught.value).endswith(f"; 3 finished runs are kept in {tmp_path / tuning.RUNS_FILE}; free space and "
+                                      "rerun to resume")
+    assert len(json.loads((tmp_path / tuning.RUNS_FILE).read_text())) == 3
+    tune(["mean-var"], ["push"], [1000], out=tmp_path)
+    assert len(calls) == 4 + 6 - 3  # the fourth is run again: its record was never written

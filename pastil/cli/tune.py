@@ -21,7 +21,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """``pastil tune``: its options."""
     tune = command(sub, "tune",
                    "PASTIL and HA-PASTIL share one (alpha, beta); writes tuning.csv, best.csv and a sensitivity "
-                   "figure and prints the best candidates.")
+                   "figure and prints the best candidates. Every finished run is kept in tuning-runs.json: run "
+                   "again on the same --out to resume a stopped tuning, or to add seeds.")
     tune.add_argument("--learners", default="all", help="comma-separated learners, or 'all'")
     tune.add_argument("--tasks", default="push,lift,reuse", help="comma-separated tasks")
     tune.add_argument("--seeds", help="tuning seeds and ranges, >= 1000 (reported runs use seeds from "

@@ -28,13 +28,17 @@ scores infinity (the worst). A candidate's score for a learner is the mean over 
 
 Outputs (``tune(..., out=DIR)``): ``DIR/tuning.csv``, one row per run (learner, candidate, task, seed, profile,
 every overridden setting, round-0, final and relative cost, failure); ``DIR/best.csv``, one row per (learner,
-selection). The sensitivity figure (:func:`analysis.sensitivity.sensitivity`) is drawn from ``tuning.csv`` alone, by
-``pastil tune``: the tuning simulates and the analysis draws, so this module never imports the analysis.
+selection); ``DIR/tuning-runs.json``, every finished run, rewritten as each finishes, so that a tuning stopped
+part-way (Ctrl-C, a full disk, a stopped machine) resumes where it stopped when run again on the same folder, and one
+with more seeds or tasks reuses the runs it shares with an earlier one. One tuning at a time holds a folder. The
+sensitivity figure (:func:`analysis.sensitivity.sensitivity`) is drawn from ``tuning.csv`` alone, by ``pastil
+tune``: the tuning simulates and the analysis draws, so this module never imports the analysis.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -42,15 +46,16 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 import pandas as pd
 
+from pastil._util.folder_lock import folder_lock
 from pastil._util.writing import write_file
 from pastil.config.profiles import check_profile
 from pastil.config.run_config import check_rounds
-from pastil.errors import ConfigError, UnstableSimulationError
+from pastil.errors import ConfigError, UnstableSimulationError, WriteError
 from pastil.experiments.sweep.executor import check_workers
 
 __all__ = ["ALPHAS", "BETAS", "NONE_THRESHOLD_M", "SHARED", "CANDIDATES", "PYDMPS_CANDIDATES",
            "candidates", "TUNING_SEEDS",
-           "MIN_TUNING_SEED", "Job", "score_run", "tune", "scores", "best"]
+           "MIN_TUNING_SEED", "RUNS_FILE", "Job", "score_run", "tune", "scores", "best"]
 
 #: The stiffness rates α (N/m per m of error) and position rates β of the grid PASTIL and HA-PASTIL share.
 ALPHAS = (250.0, 500.0, 1000.0, 2000.0, 4000.0)
@@ -184,25 +189,76 @@ def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = T
         raise ConfigError(f"--set {', '.join(clash)}: a tuning candidate sets that field")
     jobs = [Job(name, i, c, t, s, profile, tuple(assignments), rounds)
             for name in learners for i, c in enumerate(grid[name]) for t in tasks for s in seeds]
-    rows = []
-    if workers > 1:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-            results = pool.map(score_run, jobs)
-            for n, row in enumerate(results, 1):
-                rows.append(row)
-                if progress:
-                    progress(n, len(jobs), row)
-    else:
-        for n, job in enumerate(jobs, 1):
-            rows.append(_score(job))
-            if progress:
-                progress(n, len(jobs), rows[-1])
-    table = pd.DataFrame(rows)
-    if out is not None:
-        out = Path(out)
+    if out is None:
+        return pd.DataFrame(_run_jobs(jobs, {}, workers, progress, lambda key, row: None))
+    out = Path(out)
+    with folder_lock(out, "tuning"):
+        done = _done_runs(out / RUNS_FILE)
+
+        def keep(key: str, row: dict) -> None:
+            done[key] = row
+            try:
+                write_file(out / RUNS_FILE, json.dumps(list(done.values())))
+            except WriteError as exc:
+                raise exc.keeping(f"{len(done) - 1} finished runs are kept in {out / RUNS_FILE}; free space and "
+                                  "rerun to resume") from None
+
+        table = pd.DataFrame(_run_jobs(jobs, done, workers, progress, keep))
         write_file(out / "tuning.csv", table.to_csv(index=False))
         write_file(out / "best.csv", best(table).to_csv())
     return table
+
+
+#: The finished runs of a tuning folder, one JSON object per run, rewritten after each: an interrupted tuning
+#: (Ctrl-C, a full disk, a stopped machine) resumes from them, and a wider one (more seeds) reuses them.
+RUNS_FILE = "tuning-runs.json"
+
+
+def _key(job: Job) -> str:
+    return json.dumps(job.row(), sort_keys=True)
+
+
+def _done_runs(path: Path) -> dict[str, dict]:
+    """Key (:func:`_key` of its job) -> row, of every run recorded at ``path`` (none if it does not exist)."""
+    try:
+        rows = json.loads(path.read_text())
+    except FileNotFoundError:
+        return {}
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path} is not a tuning's record of runs ({exc}); move it away to start afresh") from None
+    return {json.dumps(row["job"], sort_keys=True): row for row in rows}
+
+
+def _run_jobs(jobs: list[Job], done: dict[str, dict], workers: int,
+              progress: Callable[[int, int, dict], None] | None,
+              keep: Callable[[str, dict], None]) -> list[dict]:
+    """Every job's row, in the order of ``jobs``: a recorded one from ``done``, the others run (``workers``
+    processes, or this one) and handed to ``keep`` as each finishes. A row is the same whether run now or read back,
+    so a resumed table is the table of an uninterrupted tuning."""
+    rows = {k: r["row"] for k, r in done.items()}
+    todo = [job for job in jobs if _key(job) not in rows]
+    finished = len(jobs) - len(todo)
+
+    def record(job: Job, row: dict) -> None:
+        nonlocal finished
+        rows[_key(job)] = row
+        keep(_key(job), {"job": job.row(), "row": row})
+        finished += 1
+        if progress:
+            progress(finished, len(jobs), row)
+
+    if workers > 1 and todo:
+        pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers)
+        try:
+            futures = {pool.submit(score_run, job): job for job in todo}
+            for future in concurrent.futures.as_completed(futures):
+                record(futures[future], future.result())
+        finally:  # on Ctrl-C or a failed write, the runs not started are dropped, not waited for
+            pool.shutdown(cancel_futures=True)
+    else:
+        for job in todo:
+            record(job, _score(job))
+    return [rows[_key(job)] for job in jobs]
 
 
 def scores(table: pd.DataFrame) -> pd.DataFrame:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
-import fcntl
 import json
 import os
 import resource
@@ -23,6 +22,7 @@ from typing import Callable, Iterator
 
 import h5py
 
+from pastil._util.folder_lock import folder_lock
 from pastil._util.writing import remove_stale_partials
 from pastil.dataset import open_run, same_config, write_run
 from pastil.errors import DataFileError, PastilError, WriteError
@@ -121,17 +121,6 @@ def _file_state(path: Path, spec: RunSpec) -> str:
 
 
 @contextlib.contextmanager
-def _locked(out: Path) -> Iterator[None]:
-    """Hold ``DIR/.sweep.lock`` so that two drivers never share a directory (released even by kill -9)."""
-    with open(out / ".sweep.lock", "w") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise PastilError(f"another sweep is running in {out}; wait for it or use another --out") from None
-        yield
-
-
-@contextlib.contextmanager
 def _stopped_by_write_errors(out: Path, entries: list[dict]) -> Iterator[None]:
     """A file that cannot be written ends the sweep (no write failure clears by itself: a full disk, a read-only
     folder, a quota, an I/O error), its error saying that every complete run is kept and a rerun resumes."""
@@ -186,7 +175,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int | None = None,
     manifest = mf.new(grid.to_dict(), entries)
     out.mkdir(parents=True, exist_ok=True)
     (out / RUNS).mkdir(exist_ok=True)
-    with _locked(out), sigterm_as_interrupt(), _stopped_by_write_errors(out, entries):
+    with folder_lock(out, "sweep"), sigterm_as_interrupt(), _stopped_by_write_errors(out, entries):
         old = mf.load(out)
         # A sweep is its grid as written (blocks, seeds, settings); the hash of its resolved configurations is not
         # its identity: a later pastil with one more setting resolves the same grid to other hashes, and its runs
