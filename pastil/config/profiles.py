@@ -174,6 +174,14 @@ FACTORS: dict[str, Factor] = {f.name: f for f in (
     _around_thesis("pydmps-dt-own", "pydmps's dt the demonstration's own spacing, 1/(T - 1), instead of its "
                    "default 0.01 (the thesis names none), with the rates mapped to that grid",
                    {"policy.pydmps_dt": None}, learners=mapped_rates(THESIS_RATES, 100 / OWN_GRID_SAMPLES)),
+    # the thesis's torques went from a Python ROS node to Gazebo over a topic (F.2); no delay could be calibrated on
+    # its spreads (docs/results.md: the calibration cell's outcome is pinned), so a delay of a few milliseconds, as
+    # a loaded machine gives a topic, is swept at the 1 ms period and at a 5 ms one
+    _around_thesis("loop-d5ms", "control loop: every torque delivered after a random delay of up to 5 ms (the "
+                   "thesis names none)", {"controller.max_command_delay_s": 0.005}),
+    _around_thesis("loop-p5ms-d5ms", "control loop: a torque every 5 ms, each delivered after a random delay of up to "
+                   "5 ms (the thesis names none)",
+                   {"controller.command_period_steps": 5, "controller.max_command_delay_s": 0.005}),
 )}
 
 #: The factors that are values of a silence of the thesis (:attr:`Factor.silence`).
