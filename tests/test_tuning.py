@@ -3,6 +3,7 @@ profile, and the choice of the best candidate (no simulation: the per-run scorer
 
 import importlib.util
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -245,7 +246,12 @@ def test_the_thesis_profile_tunes_the_same_grid_mapped_to_raw_pydmps_increments(
     assert [c["beta"] for c in mapped["position-only"]] == pytest.approx(
         [5.2 * c["beta"] for c in grid["position-only"]], rel=1e-12)
     assert mapped["mean-var"] == grid["mean-var"]
-    assert THESIS_RATES["pastil"] == pytest.approx({"alpha_n_per_m2": 130.0, "beta": 1170.0}, rel=1e-12)
+    # the thesis profile's rates are candidates of that grid, the ones its tuning chose
+    chosen = pd.read_csv(Path(__file__).parents[1] / "docs" / "tuning" / "thesis" / "best.csv")
+    for name, rates in THESIS_RATES.items():
+        row = chosen[(chosen.learner == name) & chosen.default].iloc[0]
+        assert rates == {k: row[f"learner.{k}"] for k in rates} and rates in [
+            {k: c[k] for k in rates} for c in mapped[name]], name
     assert grid["pastil"] == grid["ha-pastil"] and len(grid["pastil"]) == 15
     assert len(grid["position-only"]) == 6 and grid["mean-var"] == CANDIDATES["mean-var"]
     # stiffness rates a tenth of ours (raw increments sum ~10 samples per feature), position rates ~70 times

@@ -107,23 +107,21 @@ def mapped_rates(rates: Mapping[str, Mapping[str, float]], ratio: float) -> dict
             for n, r in rates.items()}
 
 
-#: The learners' rates tuned under the thesis profile with the pydmps-hybrid formulation (`pastil tune --profile
-#: thesis`, docs/tuning/thesis/best.csv: PASTIL and HA-PASTIL share theirs), mapped to pydmps 0.2's grid
-#: (:data:`RAW_SAMPLES_RATIO`; not yet tuned again). They belong to pydmps's raw increments, so they travel with the
-#: forcing.
-THESIS_RATES: dict[str, dict[str, float]] = mapped_rates({
-    "pastil": {"alpha_n_per_m2": 25.0, "beta": 225.0},
-    "ha-pastil": {"alpha_n_per_m2": 25.0, "beta": 225.0},
-    "position-only": {"beta": 100.0},
-    "mean-var": {"stiffness_variance_n_m": 0.3},
-}, RAW_SAMPLES_RATIO)
+#: The learners' rates tuned under the thesis profile, on pydmps 0.2's raw increments (`pastil tune --profile thesis
+#: --workers 2 --out docs/tuning/thesis`, best.csv: PASTIL and HA-PASTIL share theirs; the α edge probed past in
+#: tuning_beyond_edge.csv). They belong to pydmps's raw increments, so they travel with the forcing.
+THESIS_RATES: dict[str, dict[str, float]] = {
+    "pastil": {"alpha_n_per_m2": 130.0, "beta": 390.0},
+    "ha-pastil": {"alpha_n_per_m2": 130.0, "beta": 390.0},
+    "position-only": {"beta": 780.0},
+    "mean-var": {"stiffness_variance_n_m": 0.01},
+}
 
 #: Each rule learner's separately tuned best where it differs from the shared one, per profile (``best.csv``,
 #: ``selection = separate``; docs/tuning/default and docs/tuning/thesis).
 SEPARATE_RATES: dict[str, dict[str, dict[str, float]]] = {
     "default": {"pastil": {"alpha_n_per_m2": 500.0, "beta": 2.0}, "ha-pastil": {"alpha_n_per_m2": 2000.0, "beta": 2.0}},
-    "thesis": mapped_rates({"pastil": {"alpha_n_per_m2": 25.0, "beta": 75.0},
-                            "ha-pastil": {"alpha_n_per_m2": 200.0, "beta": 225.0}}, RAW_SAMPLES_RATIO),
+    "thesis": {"ha-pastil": {"alpha_n_per_m2": 520.0, "beta": 1170.0}},
 }
 
 #: pydmps's grid at the demonstration's own spacing: int(1 / (1 / 520)) samples (T = 521 at 100 Hz over 5.2 s).
