@@ -316,15 +316,18 @@ def test_a_tuning_with_more_seeds_reuses_the_runs_it_shares_and_a_changed_settin
 def test_a_tuning_record_that_is_not_one_and_a_busy_folder_are_refused_in_one_line(fake, tmp_path):
     import fcntl
 
+    from pastil.errors import PastilError
+
     fake(_rule_learners_disagree)
-    (tmp_path / tuning.RUNS_FILE).write_text("{half a file")
-    with pytest.raises(ValueError, match=f"{tuning.RUNS_FILE} is not a tuning's record of runs"):
-        tune(["mean-var"], ["push"], [1000], out=tmp_path)
+    for foreign in ("{half a file", '{"runs": 3}', '[{"job": {"learner": "mean-var"}}]'):  # broken, other shapes
+        (tmp_path / tuning.RUNS_FILE).write_text(foreign)
+        with pytest.raises(ValueError, match=f"{tuning.RUNS_FILE} is not a tuning's record of runs"):
+            tune(["mean-var"], ["push"], [1000], out=tmp_path)
     busy = tmp_path / "busy"
     busy.mkdir()
     with open(busy / ".tuning.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        with pytest.raises(Exception, match=f"^another tuning is running in {busy}; wait for it or use another"):
+        with pytest.raises(PastilError, match=f"^another tuning is running in {busy}; wait for it or use another"):
             tune(["mean-var"], ["push"], [1000], out=busy)
     assert not (busy / tuning.RUNS_FILE).exists()
 

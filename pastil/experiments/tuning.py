@@ -190,20 +190,19 @@ def tune(learners: Iterable[str], tasks: Iterable[str], seeds: Iterable[int] = T
     jobs = [Job(name, i, c, t, s, profile, tuple(assignments), rounds)
             for name in learners for i, c in enumerate(grid[name]) for t in tasks for s in seeds]
     if out is None:
-        return pd.DataFrame(_run_jobs(jobs, {}, workers, progress, lambda key, row: None))
+        return pd.DataFrame(_run_jobs(jobs, {}, workers, progress, lambda: None))
     out = Path(out)
     with folder_lock(out, "tuning"):
         done = _done_runs(out / RUNS_FILE)
 
-        def keep(key: str, row: dict) -> None:
-            done[key] = row
+        def save() -> None:
             try:
                 write_file(out / RUNS_FILE, json.dumps(list(done.values())))
             except WriteError as exc:
                 raise exc.keeping(f"{len(done) - 1} finished runs are kept in {out / RUNS_FILE}; free space and "
                                   "rerun to resume") from None
 
-        table = pd.DataFrame(_run_jobs(jobs, done, workers, progress, keep))
+        table = pd.DataFrame(_run_jobs(jobs, done, workers, progress, save))
         write_file(out / "tuning.csv", table.to_csv(index=False))
         write_file(out / "best.csv", best(table).to_csv())
     return table
@@ -219,30 +218,29 @@ def _key(job: Job) -> str:
 
 
 def _done_runs(path: Path) -> dict[str, dict]:
-    """Key (:func:`_key` of its job) -> row, of every run recorded at ``path`` (none if it does not exist)."""
+    """Key (:func:`_key` of its job) -> ``{"job", "row"}``, of every run recorded at ``path`` (none if it does not
+    exist)."""
     try:
-        rows = json.loads(path.read_text())
+        entries = json.loads(path.read_text())
+        return {json.dumps(e["job"], sort_keys=True): {"job": e["job"], "row": e["row"]} for e in entries}
     except FileNotFoundError:
         return {}
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path} is not a tuning's record of runs ({exc}); move it away to start afresh") from None
-    return {json.dumps(row["job"], sort_keys=True): row for row in rows}
+    except (OSError, ValueError, TypeError, KeyError) as exc:  # unreadable, not JSON, or JSON of another shape
+        raise ConfigError(f"{path} is not a tuning's record of runs ({exc!r}); move it away to start afresh") from None
 
 
 def _run_jobs(jobs: list[Job], done: dict[str, dict], workers: int,
-              progress: Callable[[int, int, dict], None] | None,
-              keep: Callable[[str, dict], None]) -> list[dict]:
+              progress: Callable[[int, int, dict], None] | None, save: Callable[[], None]) -> list[dict]:
     """Every job's row, in the order of ``jobs``: a recorded one from ``done``, the others run (``workers``
-    processes, or this one) and handed to ``keep`` as each finishes. A row is the same whether run now or read back,
-    so a resumed table is the table of an uninterrupted tuning."""
-    rows = {k: r["row"] for k, r in done.items()}
-    todo = [job for job in jobs if _key(job) not in rows]
+    processes, or this one), each added to ``done`` and ``save`` called as it finishes. A row is the same whether
+    run now or read back, so a resumed table is the table of an uninterrupted tuning."""
+    todo = [job for job in jobs if _key(job) not in done]
     finished = len(jobs) - len(todo)
 
     def record(job: Job, row: dict) -> None:
         nonlocal finished
-        rows[_key(job)] = row
-        keep(_key(job), {"job": job.row(), "row": row})
+        done[_key(job)] = {"job": job.row(), "row": row}
+        save()
         finished += 1
         if progress:
             progress(finished, len(jobs), row)
@@ -258,7 +256,7 @@ def _run_jobs(jobs: list[Job], done: dict[str, dict], workers: int,
     else:
         for job in todo:
             record(job, _score(job))
-    return [rows[_key(job)] for job in jobs]
+    return [done[_key(job)]["row"] for job in jobs]
 
 
 def scores(table: pd.DataFrame) -> pd.DataFrame:
