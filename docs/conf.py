@@ -40,10 +40,9 @@ napoleon_numpy_docstring = True
 # autodoc finds itself (duplicate object descriptions, e.g. pastil.sim.impedance.TaskModel).
 napoleon_use_ivar = True
 
-# attribution/, attribution-engine/, attribution-silences/ and tuning/ hold generated tables kept beside
-# results.md, not pages of the site.
+# attribution*/ and tuning/ hold generated tables kept beside results.md, not pages of the site.
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv", "attribution", "attribution-engine",
-                    "attribution-silences", "tuning"]
+                    "attribution-silences", "attribution-contact", "tuning"]
 source_suffix = {".md": "myst-nb"}
 html_theme = "pydata_sphinx_theme"
 html_title = "pastil"
