@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from analysis.claims import CLAIMS, NOT_COMPUTABLE, NOT_SUPPORTED, SUPPORTED, evaluate, report, write_scorecard
 from pastil import config as cfgmod
@@ -310,6 +311,19 @@ def test_a_claim_without_its_data_is_not_computable_and_names_what_is_missing(tm
     assert verdicts["push-lowest"].reason == "needs default push runs of pastil"
     assert verdicts["repeatability"].reason.startswith("needs the repeatability study's file")
     assert all(v.status != SUPPORTED for v in verdicts.values())
+
+
+def test_a_seed_missing_from_one_learner_is_left_out_of_the_t_test_not_made_nan(tmp_path):
+    # PASTIL's seed 3 unstable (no file): the test compares HA-PASTIL's 4 seeds with PASTIL's 3, as Table 5.3 does
+    ha, pastil = [0.10, 0.12, 0.11, 0.13], [0.20, 0.23, 0.21]
+    runs = finals(tmp_path, "reuse", {"ha-pastil": ha, "pastil": pastil})
+    (verdict,) = evaluate(runs, claims=["reuse-ha-better"])
+    # Welch's t and Welch-Satterthwaite's degrees of freedom, written out
+    vx, vy = np.var(pastil, ddof=1) / 3, np.var(ha, ddof=1) / 4
+    t = (np.mean(pastil) - np.mean(ha)) / np.sqrt(vx + vy)
+    dof = (vx + vy) ** 2 / (vx ** 2 / 2 + vy ** 2 / 3)
+    assert verdict.numbers["p"] == pytest.approx(2 * stats.t.sf(abs(t), dof), rel=1e-12)
+    assert verdict.status == SUPPORTED
 
 
 def test_two_files_of_one_seed_are_refused_not_averaged(tmp_path):

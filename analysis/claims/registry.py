@@ -180,8 +180,13 @@ def write_scorecard(verdicts: Iterable[Verdict], out_dir) -> list[Path]:
 
 
 def welch_p(x, y) -> float:
-    """Two-sided p-value of Welch's t-test (as Tables 5.1-5.3 in :mod:`analysis.tables`); NaN without spread."""
+    """Two-sided p-value of Welch's t-test (as Tables 5.1-5.3 in :mod:`analysis.tables`); NaN without spread.
+
+    Each group is its own seeds: a NaN (a seed one learner lacks, such as an unstable run recorded as a failure)
+    is left out, as the tables' groups leave it out, rather than making the p-value NaN.
+    """
     x, y = np.asarray(x, float), np.asarray(y, float)
+    x, y = x[~np.isnan(x)], y[~np.isnan(y)]
     if len(x) < 2 or len(y) < 2:
         raise NotComputable("needs at least 2 seeds of each learner for a t-test")
     if x.std() == 0 and y.std() == 0:
