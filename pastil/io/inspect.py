@@ -11,6 +11,7 @@ from pastil.io.consistency import changed_settings
 from pastil.io.frames import costs_table
 from pastil.io.readers import open_run, read_run
 from pastil.records import ExecutionRecord
+from pastil.sim.engines import DEFAULT_ENGINE
 
 
 def summary(path: str | os.PathLike) -> str:
@@ -20,6 +21,7 @@ def summary(path: str | os.PathLike) -> str:
         a = f.attrs
         made = f"{a.get('created_utc', '?')}, pastil {a.get('pastil_version', '?')}, " \
                f"commit {str(a.get('git_commit', '?'))[:10]}, schema {int(a['schema_version'])}"
+        engine, version = _engine(run, a)
     n = run.t_s.shape[0]
     rate = f"{(n - 1) / (run.t_s[-1] - run.t_s[0]):.0f} Hz" if n > 1 and run.t_s[-1] > run.t_s[0] else "?"
     lines = [
@@ -28,6 +30,7 @@ def summary(path: str | os.PathLike) -> str:
         f"  profile      {run.config.get('profile', 'default')}; settings not at their defaults: "
         + (", ".join(f"{k}={v}" for k, v in changed_settings(run).items()) or "none"),
         f"  written      {made}",
+        f"  engine       {engine} {version or '(version not recorded)'}",
         f"  samples      {n} per execution at {rate}, {run.features.shape[1]} features",
         f"  rounds       {len(run.rounds)}; cost of xi_nc per round: "
         + (" ".join(f"{r.nc.cost['total']:.4g}" for r in run.rounds) or "-"),
@@ -54,13 +57,15 @@ def summary_data(path: str | os.PathLike) -> dict[str, Any]:
     with open_run(path) as f:
         written = {k: (f.attrs[k].item() if hasattr(f.attrs[k], "item") else str(f.attrs[k]))
                    for k in ("created_utc", "pastil_version", "git_commit", "schema_version") if k in f.attrs}
+        engine, version = _engine(run, f.attrs)
 
     def execution(rec: ExecutionRecord) -> dict[str, Any]:
         return {"cost": rec.cost, "events": [[name, t] for name, t in rec.events]}
 
     return {"path": str(path), "kind": "run", "task": run.task, "learner": run.learner, "variant": run.variant,
             "seed": run.seed, "profile": run.config.get("profile", "default"),
-            "changed_settings": changed_settings(run), "written": written, "samples": int(run.t_s.shape[0]),
+            "changed_settings": changed_settings(run), "written": written,
+            "engine": {"name": engine, "version": version}, "samples": int(run.t_s.shape[0]),
             "rounds": [{"index": r.index, "cost": r.nc.cost} for r in run.rounds],
             "final": execution(run.final) if run.final is not None else None,
             "evaluations": {name: execution(rec) for name, rec in run.evaluations.items()}}
@@ -131,5 +136,20 @@ def _cost_text(cost: Mapping[str, float]) -> str:
     return f"cost {cost['total']:.4g}" + (f" ({parts})" if parts else "")
 
 
-def _events_text(events) -> str:
-    return ", ".join(f"{name} at {t:.2f} s" for name, t in events) or "none"
+def _engine(run, attrs) -> tuple[str, str | None]:
+    """The engine a run ran in and the version its file records (files from before the second engine: PyBullet)."""
+    engine = run.config.get("engine", DEFAULT_ENGINE)
+    version = attrs.get(f"{engine}_version")
+    return engine, None if version is None else str(version)
+
+
+def _events_text(events, most: int = 3) -> str:
+    """Each event with its time; a kind that comes more than ``most`` times (a contact that chatters, as MuJoCo's
+    can, starts and ends dozens of times) as its count and its first and last time, so the line stays readable."""
+    times: dict[str, list[float]] = {}
+    for name, t in events:
+        times.setdefault(name, []).append(t)
+    if all(len(ts) <= most for ts in times.values()):
+        return ", ".join(f"{name} at {t:.2f} s" for name, t in events) or "none"
+    return "; ".join(", ".join(f"{name} at {t:.2f} s" for t in ts) if len(ts) <= most
+                     else f"{name} {len(ts)} times, {ts[0]:.2f}-{ts[-1]:.2f} s" for name, ts in times.items())
