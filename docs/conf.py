@@ -42,7 +42,7 @@ napoleon_use_ivar = True
 
 # attribution*/ and tuning/ hold generated tables kept beside results.md, not pages of the site.
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "tuning.csv", "attribution", "attribution-engine",
-                    "attribution-engine-thesis", "attribution-silences", "attribution-contact", "tuning"]
+                    "attribution-silences", "attribution-contact", "tuning"]
 source_suffix = {".md": "myst-nb"}
 html_theme = "pydata_sphinx_theme"
 html_title = "pastil"
